@@ -1,0 +1,187 @@
+/// @file
+/// Loading and saving EpisodeDataset in the file layouts the field uses.
+///
+/// 1. Per-episode directory (the GO-FRESH reference and ExoRL): one `.npz` per episode with
+///    `observation` (T+1, d), `action` (T+1, a) where action[0] is a dummy and action[t] led
+///    from obs[t-1] to obs[t], and optionally `physics` (T+1, p). Files are taken in file-name
+///    order, hidden files skipped.
+/// 2. OGBench-style single `.npz`: flat `observations` (N, d), `actions` (N, a) and
+///    `terminals` (N,), where terminals[i] = 1 marks the last state of an episode and action i
+///    leads from obs i to obs i + 1 within an episode (the action at a terminal is unused).
+#pragma once
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
+#include "gofresh/data/episode_dataset.hpp"
+#include "gofresh/io/npz.hpp"
+
+namespace gofresh::io {
+
+namespace detail {
+
+struct EpisodeArrays {
+  Matrix<float> obs, act, sim;
+};
+
+inline EpisodeArrays read_episode_file(const std::filesystem::path& path) {
+  const Npz npz = read_npz(path);
+  const NpyArray& obs = npz.at("observation", {-1, -1});
+  const Index states = obs.shape[0];
+  if (states < 2)
+    throw IoError(cat(path.string(), ": entry 'observation' has ", states,
+                      " states, an episode needs at least 2"));
+  const NpyArray& act = npz.at("action", {states, -1});
+  EpisodeArrays e;
+  e.obs = obs.as_matrix<float>(cat(path.string(), ": observation"));
+  // Drop the dummy action[0]: our action t leads from state t to t + 1.
+  e.act = act.as_matrix<float>(cat(path.string(), ": action")).rightCols(states - 1);
+  if (npz.contains("physics"))
+    e.sim = npz.at("physics", {states, -1}).as_matrix<float>(cat(path.string(), ": physics"));
+  return e;
+}
+
+}  // namespace detail
+
+/// The `.npz` files of a per-episode directory in the order they are loaded (by file name,
+/// hidden files skipped).
+/// @throws IoError if `dir` is not a readable directory.
+[[nodiscard]] inline std::vector<std::filesystem::path> episode_files(
+    const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw IoError(cat(dir.string(), ": not a directory"));
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name[0] == '.' || entry.path().extension() != ".npz") continue;
+    files.push_back(entry.path());
+  }
+  if (ec) throw IoError(cat(dir.string(), ": cannot list directory: ", ec.message()));
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.filename() < b.filename(); });
+  return files;
+}
+
+/// Loads a per-episode directory (layout 1), reading files in parallel.
+/// @throws IoError naming the file and entry at fault, or if the directory has no episodes or
+/// the episodes disagree in dimensions.
+[[nodiscard]] inline EpisodeDataset load_episode_directory(const std::filesystem::path& dir) {
+  const auto files = episode_files(dir);
+  if (files.empty()) throw IoError(cat(dir.string(), ": no .npz episode files"));
+  std::vector<detail::EpisodeArrays> episodes(files.size());
+  parallel_for(static_cast<Index>(files.size()), [&](Index i) {
+    episodes[static_cast<std::size_t>(i)] =
+        detail::read_episode_file(files[static_cast<std::size_t>(i)]);
+  });
+  const auto& first = episodes.front();
+  EpisodeDataset data(first.obs.rows(), first.act.rows(), first.sim.rows());
+  Index states = 0;
+  for (const auto& e : episodes) states += e.obs.cols();
+  data.reserve(static_cast<Index>(episodes.size()), states);
+  for (std::size_t i = 0; i < episodes.size(); ++i) {
+    auto& e = episodes[i];
+    if (e.obs.rows() != data.obs_dim() || e.act.rows() != data.act_dim() ||
+        e.sim.rows() != data.sim_dim())
+      throw IoError(cat(files[i].string(), ": dimensions (obs ", e.obs.rows(), ", action ",
+                        e.act.rows(), ", physics ", e.sim.rows(),
+                        ") differ from the first file's (", data.obs_dim(), ", ", data.act_dim(),
+                        ", ", data.sim_dim(), ")"));
+    try {
+      data.add_episode(e.obs, e.act, e.sim);
+    } catch (const std::invalid_argument& error) {
+      throw IoError(cat(files[i].string(), ": ", error.what()));
+    }
+    e = {};  // release as we go: peak memory stays near one copy of the dataset
+  }
+  return data;
+}
+
+/// Writes a dataset as a per-episode directory (layout 1) readable by the reference
+/// implementation and by numpy: `episode_<index:06d>_<T>.npz` with float32 `observation`,
+/// `action` (a zero action[0] prepended) and `physics` when the dataset has simulator states.
+/// Files are written in parallel, each atomically.
+inline void save_episode_directory(const EpisodeDataset& data, const std::filesystem::path& dir,
+                                   bool compress = false) {
+  std::filesystem::create_directories(dir);
+  parallel_for(data.num_episodes(), [&](Index e) {
+    const Index steps = data.episode_length(e);
+    Npz npz;
+    npz.set("observation", NpyArray::from_matrix(data.episode_observations(e)));
+    Matrix<float> act = Matrix<float>::Zero(data.act_dim(), steps + 1);
+    act.rightCols(steps) = data.episode_actions(e);
+    npz.set("action", NpyArray::from_matrix(act));
+    if (data.has_sim_states())
+      npz.set("physics", NpyArray::from_matrix(data.episode_sim_states(e)));
+    char name[64];
+    std::snprintf(name, sizeof name, "episode_%06lld_%lld.npz", static_cast<long long>(e),
+                  static_cast<long long>(steps));
+    write_npz(dir / name, npz, compress);
+  });
+}
+
+/// Loads an OGBench-style single `.npz` (layout 2).
+/// @throws IoError naming the file and entry at fault.
+[[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path) {
+  const Npz npz = read_npz(path);
+  const NpyArray& obs_a = npz.at("observations", {-1, -1});
+  const Index n = obs_a.shape[0];
+  const Matrix<float> obs = obs_a.as_matrix<float>(cat(path.string(), ": observations"));
+  const Matrix<float> act =
+      npz.at("actions", {n, -1}).as_matrix<float>(cat(path.string(), ": actions"));
+  const Matrix<float> term =
+      npz.at("terminals", {n}).as_matrix<float>(cat(path.string(), ": terminals"));
+  EpisodeDataset data(obs.rows(), act.rows());
+  data.reserve(0, n);
+  Index begin = 0;
+  for (Index i = 0; i < n; ++i) {
+    if (term(0, i) == 0.f && i + 1 < n) continue;
+    const Index states = i - begin + 1;
+    if (states < 2)
+      throw IoError(cat(path.string(), ": episode ending at index ", i, " has a single state"));
+    try {
+      data.add_episode(obs.middleCols(begin, states), act.middleCols(begin, states - 1));
+    } catch (const std::invalid_argument& error) {
+      throw IoError(cat(path.string(), ": ", error.what()));
+    }
+    begin = i + 1;
+  }
+  if (data.empty()) throw IoError(cat(path.string(), ": no episodes"));
+  return data;
+}
+
+/// Writes a dataset as an OGBench-style `.npz` (layout 2), float32 arrays; the action stored
+/// at each terminal state is zero.
+inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path& path,
+                         bool compress = false) {
+  const Index n = data.num_states();
+  Matrix<float> act = Matrix<float>::Zero(data.act_dim(), n);
+  Matrix<float> term = Matrix<float>::Zero(1, n);
+  for (Index e = 0; e < data.num_episodes(); ++e) {
+    const Index s0 = data.episode_state_begin(e);
+    const Index steps = data.episode_length(e);
+    act.middleCols(s0, steps) = data.episode_actions(e);
+    term(0, s0 + steps) = 1.f;
+  }
+  Npz npz;
+  npz.set("observations", NpyArray::from_matrix(data.observations()));
+  npz.set("actions", NpyArray::from_matrix(act));
+  npz.set("terminals", NpyArray::from_matrix(term, true));
+  write_npz(path, npz, compress);
+}
+
+/// Loads either layout: a directory is read as layout 1, a file as layout 2.
+[[nodiscard]] inline EpisodeDataset load_dataset(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return load_episode_directory(path);
+  if (!std::filesystem::exists(path, ec))
+    throw IoError(cat(path.string(), ": no such file or directory"));
+  return load_ogbench(path);
+}
+
+}  // namespace gofresh::io

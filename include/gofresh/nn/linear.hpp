@@ -1,0 +1,125 @@
+/// @file
+/// Fully connected layer y = W x + b.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "gofresh/core/config.hpp"
+#include "gofresh/core/random.hpp"
+#include "gofresh/core/types.hpp"
+#include "gofresh/nn/batch_parallel.hpp"
+#include "gofresh/nn/parameter.hpp"
+
+namespace gofresh::nn {
+
+/// Weight initialisation schemes.
+enum class Init {
+  /// PyTorch's nn.Linear default: W and b ~ U(-1/sqrt(in), 1/sqrt(in)).
+  kPyTorchDefault,
+  /// Xavier/Glorot uniform with gain 1, W ~ U(-a, a), a = sqrt(6 / (in + out)); b = 0.
+  kXavierUniform,
+};
+
+/// Fully connected layer: `out x batch` = W (`out x in`) * x (`in x batch`) + b.
+template <Scalar S>
+class Linear {
+ public:
+  using scalar_type = S;
+
+  Linear() = default;
+
+  /// @throws std::invalid_argument if a dimension is not positive.
+  Linear(Index in_dim, Index out_dim, Rng& rng, Init init = Init::kPyTorchDefault)
+      : w_(out_dim, in_dim), b_(out_dim, 1) {
+    GOFRESH_EXPECTS(in_dim > 0 && out_dim > 0,
+                    cat("Linear: dimensions must be positive, got in=", in_dim, " out=", out_dim));
+    reset_parameters(rng, init);
+  }
+
+  /// Draws new parameters with the given scheme.
+  void reset_parameters(Rng& rng, Init init) {
+    const double fan_in = static_cast<double>(in_dim());
+    const double fan_out = static_cast<double>(out_dim());
+    const double a = init == Init::kXavierUniform ? std::sqrt(6.0 / (fan_in + fan_out))
+                                                  : 1.0 / std::sqrt(fan_in);
+    // Row-major draw order, as PyTorch fills its (out, in) weight.
+    for (Index i = 0; i < w_.rows(); ++i)
+      for (Index j = 0; j < w_.cols(); ++j) w_(i, j) = uniform<S>(rng, S(-a), S(a));
+    if (init == Init::kXavierUniform) {
+      b_.setZero();
+    } else {
+      for (Index i = 0; i < b_.rows(); ++i) b_(i, 0) = uniform<S>(rng, S(-a), S(a));
+    }
+    dw_.setZero(w_.rows(), w_.cols());
+    db_.setZero(b_.rows(), 1);
+  }
+
+  [[nodiscard]] Index in_dim() const noexcept { return w_.cols(); }
+  [[nodiscard]] Index out_dim() const noexcept { return w_.rows(); }
+
+  /// Computes W x + b. Keeps a reference to `x` for backward.
+  /// @pre x.rows() == in_dim()
+  const Matrix<S>& forward(const Matrix<S>& x) {
+    GOFRESH_ASSERT(x.rows() == in_dim());
+    x_ = &x;
+    y_.resize(out_dim(), x.cols());
+    for_each_batch_chunk(x.cols(), [&](Index, Index c0, Index n) {
+      // Starting from the bias saves the zero-fill that a plain product assignment does.
+      y_.middleCols(c0, n).colwise() = b_.col(0);
+      y_.middleCols(c0, n).noalias() += w_ * x.middleCols(c0, n);
+    });
+    return y_;
+  }
+  const Matrix<S>& forward(Matrix<S>&&) = delete;  // backward needs x to outlive the call
+
+  /// Accumulates dL/dW and dL/db and returns dL/dx for the last forward.
+  const Matrix<S>& backward(const Matrix<S>& dy) { return backward(dy, true); }
+
+  /// As backward(dy), computing dL/dx only if `input_grad` (the returned matrix is then empty).
+  const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad) {
+    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
+    const Matrix<S>& x = *x_;
+    // dW = dy x^T reduces over the batch: each column chunk computes its partial product, then
+    // the partials are summed in chunk order, so the result does not depend on the thread count.
+    const Index chunks = num_batch_chunks(x.cols());
+    parts_w_.resize(static_cast<std::size_t>(chunks));
+    if (input_grad) dx_.resize(in_dim(), x.cols());
+    for_each_batch_chunk(x.cols(), [&](Index c, Index c0, Index n) {
+      parts_w_[static_cast<std::size_t>(c)].noalias() =
+          dy.middleCols(c0, n) * x.middleCols(c0, n).transpose();
+      if (input_grad) dx_.middleCols(c0, n).noalias() = w_.transpose() * dy.middleCols(c0, n);
+    });
+    for (const auto& part : parts_w_) dw_ += part;
+    db_.col(0) += dy.rowwise().sum();
+    return input_grad ? dx_ : empty_;
+  }
+
+  /// Output of the last forward.
+  [[nodiscard]] const Matrix<S>& output() const noexcept { return y_; }
+
+  void set_training(bool) noexcept {}
+  [[nodiscard]] bool is_training() const noexcept { return true; }
+
+  [[nodiscard]] std::vector<Parameter<S>> parameters() {
+    return {{&w_, &dw_, "weight"}, {&b_, &db_, "bias"}};
+  }
+  [[nodiscard]] std::vector<Buffer<S>> buffers() { return {}; }
+
+  [[nodiscard]] Matrix<S>& weight() noexcept { return w_; }
+  [[nodiscard]] const Matrix<S>& weight() const noexcept { return w_; }
+  /// Bias as an `out x 1` matrix.
+  [[nodiscard]] Matrix<S>& bias() noexcept { return b_; }
+  [[nodiscard]] const Matrix<S>& bias() const noexcept { return b_; }
+  [[nodiscard]] const Matrix<S>& weight_grad() const noexcept { return dw_; }
+  [[nodiscard]] const Matrix<S>& bias_grad() const noexcept { return db_; }
+
+ private:
+  Matrix<S> w_, b_, dw_, db_;
+  const Matrix<S>* x_ = nullptr;
+  Matrix<S> y_, dx_, empty_;
+  std::vector<Matrix<S>> parts_w_;  // per-chunk weight-gradient partials
+};
+
+}  // namespace gofresh::nn

@@ -1,0 +1,83 @@
+find_package(Catch2 2.13 REQUIRED)
+
+# One executable per module; Catch2's main is compiled once, in Catch2::Catch2WithMain.
+function(gofresh_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE gofresh_dev Catch2::Catch2WithMain)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    GOFRESH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  # Tests tagged [.slow] stay out of the default run; `<exe> [slow]` runs them.
+  add_test(NAME ${name} COMMAND ${name} --order lex --warn NoAssertions)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+endfunction()
+
+gofresh_add_test(core_test
+  core/random_test.cpp
+  core/archive_test.cpp
+  core/parallel_test.cpp)
+
+gofresh_add_test(nn_test
+  nn/linear_test.cpp
+  nn/batch_norm_test.cpp
+  nn/activations_test.cpp
+  nn/mlp_test.cpp
+  nn/adam_test.cpp
+  nn/serialization_test.cpp
+  nn/concepts_test.cpp)
+
+# Compile-fail tests: each source must compile as is (the positive control) and must fail to
+# compile with GOFRESH_COMPILE_FAIL defined.
+function(gofresh_add_compile_fail_test name source)
+  foreach(kind pass fail)
+    add_library(${name}_${kind} OBJECT EXCLUDE_FROM_ALL ${source})
+    target_link_libraries(${name}_${kind} PRIVATE gofresh)
+    add_test(NAME ${name}_${kind}
+      COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_${kind})
+  endforeach()
+  target_compile_definitions(${name}_fail PRIVATE GOFRESH_COMPILE_FAIL)
+  set_tests_properties(${name}_fail PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(${name}_pass ${name}_fail PROPERTIES RESOURCE_LOCK cmake_build)
+endfunction()
+
+gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
+
+# Every public header compiles on its own.
+if(NOT GOFRESH_SANITIZE)
+  file(GLOB_RECURSE _headers RELATIVE ${PROJECT_SOURCE_DIR}/include
+    ${PROJECT_SOURCE_DIR}/include/gofresh/*.hpp)
+  set(_sources)
+  foreach(_header ${_headers})
+    if(_header MATCHES "/detail/" OR (_header MATCHES "/mujoco/" AND NOT GOFRESH_HAS_MUJOCO))
+      continue()
+    endif()
+    string(MAKE_C_IDENTIFIER ${_header} _id)
+    set(_source ${CMAKE_CURRENT_BINARY_DIR}/self_contained/${_id}.cpp)
+    file(CONFIGURE OUTPUT ${_source} CONTENT "#include <${_header}>\n#include <${_header}>\n")
+    list(APPEND _sources ${_source})
+  endforeach()
+  add_library(gofresh_header_check OBJECT ${_sources})
+  target_link_libraries(gofresh_header_check PRIVATE gofresh_dev)
+  if(GOFRESH_HAS_MUJOCO)
+    target_link_libraries(gofresh_header_check PRIVATE gofresh_mujoco)
+  endif()
+endif()
+
+# The package works from an install (find_package) and from a source tree (add_subdirectory).
+if(GOFRESH_INSTALL AND NOT GOFRESH_SANITIZE)
+  set(_prefix ${CMAKE_BINARY_DIR}/consumer/prefix)
+  add_test(NAME consumer_install
+    COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${_prefix})
+  set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP gofresh_installed)
+  foreach(mode find_package subdirectory)
+    add_test(NAME consumer_${mode}
+      COMMAND ${CMAKE_CTEST_COMMAND}
+        --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                         ${CMAKE_BINARY_DIR}/consumer/${mode}
+        --build-generator ${CMAKE_GENERATOR}
+        --build-options -DCONSUMER_MODE=${mode} -DCMAKE_PREFIX_PATH=${_prefix}
+                        -DGOFRESH_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DCMAKE_BUILD_TYPE=Release
+        --test-command consumer)
+  endforeach()
+  set_tests_properties(consumer_find_package PROPERTIES FIXTURES_REQUIRED gofresh_installed)
+endif()

@@ -1,0 +1,12 @@
+# A tiny downstream project: uses gofresh either installed or as a subdirectory.
+cmake_minimum_required(VERSION 3.21)
+project(gofresh_consumer LANGUAGES CXX)
+
+if(CONSUMER_MODE STREQUAL "subdirectory")
+  add_subdirectory(${GOFRESH_SOURCE_DIR} gofresh)
+else()
+  find_package(gofresh 0.1 CONFIG REQUIRED)
+endif()
+
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE gofresh::gofresh)
