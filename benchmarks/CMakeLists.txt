@@ -6,3 +6,4 @@ function(gofresh_add_benchmark name)
 endfunction()
 
 gofresh_add_benchmark(nn_bench)
+gofresh_add_benchmark(data_bench)

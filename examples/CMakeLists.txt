@@ -1,11 +1,34 @@
 # Example programs; each also runs as a small ctest smoke test.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+
 function(gofresh_add_example name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE gofresh_dev)
+  target_link_libraries(${name} PRIVATE gofresh_dev CLI11::CLI11 nlohmann_json::nlohmann_json)
 endfunction()
 
 gofresh_add_example(quickstart quickstart.cpp)
+gofresh_add_example(generate_dataset generate_dataset.cpp)
+gofresh_add_example(dataset_info dataset_info.cpp)
 
 if(GOFRESH_BUILD_TESTS)
+  set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   add_test(NAME example_quickstart COMMAND quickstart)
+  add_test(NAME example_generate_dataset
+    COMMAND generate_dataset --env umaze --episodes 20 --length 50 --seed 3 --out ${_work}/umaze)
+  set_tests_properties(example_generate_dataset PROPERTIES FIXTURES_SETUP umaze_data)
+  add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
+  set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
+    PASS_REGULAR_EXPRESSION "\"episodes\": 20")
+  # Bad input fails with a non-zero exit and a message naming the file and entry.
+  function(gofresh_expect_error name pattern)
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"
+      -P ${PROJECT_SOURCE_DIR}/tests/support/expect_error.cmake)
+  endfunction()
+  gofresh_expect_error(example_dataset_info_bad_path "error: .*missing: no such file"
+    $<TARGET_FILE:dataset_info> ${_work}/missing)
+  gofresh_expect_error(example_dataset_info_bad_file "error: .*savez.npz: no entry 'observations'"
+    $<TARGET_FILE:dataset_info> ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz)
+  gofresh_expect_error(example_generate_dataset_bad_args "episodes"
+    $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
 endif()

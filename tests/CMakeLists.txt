@@ -26,6 +26,13 @@ gofresh_add_test(nn_test
   nn/serialization_test.cpp
   nn/concepts_test.cpp)
 
+gofresh_add_test(io_test
+  io/npz_test.cpp
+  io/dataset_files_test.cpp)
+
+gofresh_add_test(envs_test
+  envs/point_umaze_test.cpp)
+
 # Compile-fail tests: each source must compile as is (the positive control) and must fail to
 # compile with GOFRESH_COMPILE_FAIL defined.
 function(gofresh_add_compile_fail_test name source)

@@ -41,6 +41,44 @@ class EpisodeDataset {
     GOFRESH_EXPECTS(sim_dim >= 0, cat("EpisodeDataset: sim_dim must be >= 0, got ", sim_dim));
   }
 
+  /// Builds a dataset from whole arrays, taking them over without copying: `obs` is
+  /// obs_dim x S, `act` act_dim x (S - E), `sim` sim_dim x S or empty, and `state_begin` holds
+  /// the first state of each of the E episodes followed by S.
+  /// @throws std::invalid_argument if the shapes or boundaries are inconsistent, an episode has
+  /// fewer than 2 states, or a value is not finite.
+  static EpisodeDataset from_arrays(Storage obs, Storage act, Storage sim,
+                                    std::vector<Index> state_begin) {
+    GOFRESH_EXPECTS(state_begin.size() >= 2 && state_begin.front() == 0,
+                    "EpisodeDataset::from_arrays: state_begin must start at 0 and hold at least "
+                    "one episode");
+    for (std::size_t e = 1; e < state_begin.size(); ++e)
+      GOFRESH_EXPECTS(state_begin[e] - state_begin[e - 1] >= 2,
+                      cat("episode ", e - 1, ": needs at least 2 states, got ",
+                          state_begin[e] - state_begin[e - 1]));
+    const Index states = state_begin.back();
+    const auto episodes = static_cast<Index>(state_begin.size()) - 1;
+    GOFRESH_EXPECTS(obs.rows() >= 1 && obs.cols() == states,
+                    cat("from_arrays: observations are ", obs.rows(), " x ", obs.cols(),
+                        ", expected ", states, " columns"));
+    GOFRESH_EXPECTS(act.rows() >= 1 && act.cols() == states - episodes,
+                    cat("from_arrays: actions are ", act.rows(), " x ", act.cols(), ", expected ",
+                        states - episodes, " columns"));
+    GOFRESH_EXPECTS(
+        sim.size() == 0 || sim.cols() == states,
+        cat("from_arrays: simulator states have ", sim.cols(), " columns, expected ", states));
+    EpisodeDataset d;
+    d.obs_ = std::move(obs);
+    d.act_ = std::move(act);
+    d.sim_ = sim.size() == 0 ? Storage(0, 0) : std::move(sim);
+    d.state_begin_ = std::move(state_begin);
+    for (Index e = 0; e < episodes; ++e) {
+      check_finite(d.episode_observations(e), e, "observation");
+      check_finite(d.episode_actions(e), e, "action");
+      if (d.sim_dim() > 0) check_finite(d.episode_sim_states(e), e, "simulator state");
+    }
+    return d;
+  }
+
   /// Reserves room for `episodes` episodes holding `states` states in all.
   void reserve(Index episodes, Index states) {
     state_begin_.reserve(static_cast<std::size_t>(episodes + 1));
@@ -226,6 +264,7 @@ class EpisodeDataset {
 
   template <class D>
   static void check_finite(const Eigen::MatrixBase<D>& m, Index e, const char* what) {
+    if (m.allFinite()) return;  // vectorised fast path; locate the bad entry only on failure
     for (Index j = 0; j < m.cols(); ++j)
       for (Index i = 0; i < m.rows(); ++i)
         if (!std::isfinite(static_cast<double>(m(i, j))))

@@ -131,28 +131,29 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
   const Npz npz = read_npz(path);
   const NpyArray& obs_a = npz.at("observations", {-1, -1});
   const Index n = obs_a.shape[0];
-  const Matrix<float> obs = obs_a.as_matrix<float>(cat(path.string(), ": observations"));
+  Matrix<float> obs = obs_a.as_matrix<float>(cat(path.string(), ": observations"));
   const Matrix<float> act =
       npz.at("actions", {n, -1}).as_matrix<float>(cat(path.string(), ": actions"));
   const Matrix<float> term =
       npz.at("terminals", {n}).as_matrix<float>(cat(path.string(), ": terminals"));
-  EpisodeDataset data(obs.rows(), act.rows());
-  data.reserve(0, n);
-  Index begin = 0;
-  for (Index i = 0; i < n; ++i) {
-    if (term(0, i) == 0.f && i + 1 < n) continue;
-    const Index states = i - begin + 1;
-    if (states < 2)
-      throw IoError(cat(path.string(), ": episode ending at index ", i, " has a single state"));
-    try {
-      data.add_episode(obs.middleCols(begin, states), act.middleCols(begin, states - 1));
-    } catch (const std::invalid_argument& error) {
-      throw IoError(cat(path.string(), ": ", error.what()));
-    }
-    begin = i + 1;
+  std::vector<Index> state_begin{0};
+  for (Index i = 0; i < n; ++i)
+    if (term(0, i) != 0.f || i + 1 == n) state_begin.push_back(i + 1);
+  // Keep each episode's actions but the one stored at its terminal state.
+  Matrix<float> transitions(act.rows(), n - static_cast<Index>(state_begin.size()) + 1);
+  for (std::size_t e = 0; e + 1 < state_begin.size(); ++e) {
+    const Index b = state_begin[e];
+    const Index len = state_begin[e + 1] - b - 1;
+    if (len < 1)
+      throw IoError(cat(path.string(), ": episode ending at index ", b, " has a single state"));
+    transitions.middleCols(b - static_cast<Index>(e), len) = act.middleCols(b, len);
   }
-  if (data.empty()) throw IoError(cat(path.string(), ": no episodes"));
-  return data;
+  try {
+    return EpisodeDataset::from_arrays(std::move(obs), std::move(transitions), Matrix<float>(),
+                                       std::move(state_begin));
+  } catch (const std::invalid_argument& error) {
+    throw IoError(cat(path.string(), ": ", error.what()));
+  }
 }
 
 /// Writes a dataset as an OGBench-style `.npz` (layout 2), float32 arrays; the action stored

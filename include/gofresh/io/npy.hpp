@@ -7,6 +7,8 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
@@ -159,6 +161,10 @@ struct NpyArray {
     const char* p = data.data();
     auto convert = [&](auto tag) {
       using U = decltype(tag);
+      if constexpr (std::is_same_v<U, T>) {
+        if (m.size() > 0) std::memcpy(m.data(), p, static_cast<std::size_t>(m.size()) * sizeof(T));
+        return;
+      }
       for (Index i = 0; i < m.size(); ++i) {
         U v;
         std::memcpy(&v, p + static_cast<std::size_t>(i) * sizeof(U), sizeof(U));
@@ -339,10 +345,12 @@ class NpyHeaderParser {
 
 }  // namespace detail
 
-/// Parses the bytes of an .npy file. `source` names the file (and entry) in errors.
+/// Parses the bytes of an .npy file, taking them over (the data is not copied again).
+/// `source` names the file (and entry) in errors.
 /// @throws IoError for a bad magic string, version, header, dtype, or a data size that does
 /// not match the shape.
-[[nodiscard]] inline NpyArray parse_npy(std::string_view bytes, std::string_view source) {
+[[nodiscard]] inline NpyArray parse_npy(std::string&& file, std::string_view source) {
+  const std::string_view bytes = file;
   auto fail = [&](const std::string& what) -> void { throw IoError(cat(source, ": ", what)); };
   if (bytes.size() < 10 || bytes.substr(0, 6) != std::string_view("\x93NUMPY", 6))
     fail("not an .npy file (bad magic string)");
@@ -376,8 +384,14 @@ class NpyHeaderParser {
   if (count > available / dtype_size(a.dtype) || count * dtype_size(a.dtype) != available)
     fail(cat("data holds ", available, " bytes, shape and dtype need ", count, " x ",
              dtype_size(a.dtype)));
-  a.data.assign(bytes.substr(data_start));
+  file.erase(0, data_start);
+  a.data = std::move(file);
   return a;
+}
+
+/// Parses the bytes of an .npy file (copying them).
+[[nodiscard]] inline NpyArray parse_npy(std::string_view bytes, std::string_view source) {
+  return parse_npy(std::string(bytes), source);
 }
 
 /// Serialises an array as an .npy file (format 1.0, header padded to 64 bytes, as NumPy does).

@@ -9,6 +9,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
 #include "gofresh/io/npy.hpp"
 #include "gofresh/io/zip.hpp"
 
@@ -63,13 +64,20 @@ class Npz {
 /// Parses an .npz archive held in memory.
 /// @throws IoError naming `source` and the entry at fault.
 [[nodiscard]] inline Npz parse_npz(std::string_view bytes, const std::string& source) {
+  const std::vector<ZipEntry> entries = list_zip(bytes, source);
+  std::vector<NpyArray> arrays(entries.size());
+  // Members are independent: inflate and parse them in parallel.
+  parallel_for(static_cast<Index>(entries.size()), [&](Index i) {
+    const ZipEntry& entry = entries[static_cast<std::size_t>(i)];
+    arrays[static_cast<std::size_t>(i)] = parse_npy(extract_zip_entry(bytes, entry, source),
+                                                    cat(source, ": entry '", entry.name, "'"));
+  });
   Npz npz(source);
-  for (const auto& entry : list_zip(bytes, source)) {
-    std::string name = entry.name;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    std::string name = entries[i].name;
     if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0)
       name.resize(name.size() - 4);
-    const std::string data = extract_zip_entry(bytes, entry, source);
-    npz.set(name, parse_npy(data, cat(source, ": entry '", entry.name, "'")));
+    npz.set(name, std::move(arrays[i]));
   }
   return npz;
 }

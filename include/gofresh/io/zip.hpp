@@ -133,7 +133,23 @@ inline void put32(std::string& out, std::uint32_t v) {
     if (local > zip.size() - 30 || le32(zip, static_cast<std::size_t>(local)) != 0x04034b50U)
       fail(cat("entry '", e.name, "': bad local header"));
     const std::size_t lp = static_cast<std::size_t>(local);
-    e.data_offset = local + 30 + le16(zip, lp + 26) + le16(zip, lp + 28);
+    const std::size_t local_name_len = le16(zip, lp + 26);
+    e.data_offset = local + 30 + local_name_len + le16(zip, lp + 28);
+    // The local header must agree with the central directory (as Python's zipfile checks).
+    if (lp + 30 + local_name_len > zip.size() ||
+        zip.substr(lp + 30, local_name_len) != std::string_view(e.name))
+      fail(cat("entry '", e.name, "': local header names a different file"));
+    if (le16(zip, lp + 8) != e.method)
+      fail(cat("entry '", e.name, "': local header disagrees on the compression method"));
+    if ((le16(zip, lp + 6) & 8U) == 0) {
+      // Without a data descriptor the local sizes and CRC are final; zip64 saturates them.
+      const std::uint32_t lcrc = le32(zip, lp + 14);
+      const std::uint32_t lcsize = le32(zip, lp + 18);
+      const std::uint32_t lsize = le32(zip, lp + 22);
+      if (lcrc != e.crc || (lcsize != 0xFFFFFFFFU && lcsize != e.compressed_size) ||
+          (lsize != 0xFFFFFFFFU && lsize != e.size))
+        fail(cat("entry '", e.name, "': local header disagrees with the central directory"));
+    }
     if (e.data_offset > zip.size() || e.compressed_size > zip.size() - e.data_offset)
       fail(cat("entry '", e.name, "': data runs past the end of the file (truncated?)"));
     if (e.method == 0 && e.compressed_size != e.size)

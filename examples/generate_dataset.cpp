@@ -1,0 +1,53 @@
+// generate_dataset: collects a random-action offline dataset and writes it as a directory of
+// per-episode .npz files (the layout the reference implementation and ExoRL use).
+//
+//   generate_dataset --env umaze --episodes 10000 --length 1000 --seed 0 --out data/umaze
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/envs/point_umaze.hpp>
+#include <gofresh/io/dataset_files.hpp>
+
+#include "cli.hpp"
+
+int main(int argc, char** argv) {
+  return gofresh::examples::run_main("generate_dataset", [&] {
+    CLI::App app{"Collect a random-action offline dataset"};
+    std::string env = "umaze";
+    gofresh::envs::UMazeDatasetConfig config;
+    std::string out;
+    int threads = gofresh::num_threads();
+    bool compress = false;
+    app.add_option("--env", env, "environment")->check(CLI::IsMember({"umaze"}));
+    app.add_option("--episodes", config.episodes, "number of episodes")->check(CLI::PositiveNumber);
+    app.add_option("--length", config.length, "transitions per episode")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--seed", config.seed, "random seed");
+    app.add_option("--out", out, "output directory")->required();
+    app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
+    app.add_flag("--compress", compress, "deflate the .npz files (like np.savez_compressed)");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    gofresh::set_num_threads(threads);
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    const auto data = gofresh::envs::generate_umaze_dataset(
+        config, [&](gofresh::Index done, gofresh::Index total) {
+          std::fprintf(stderr, "\rgenerate_dataset: %lld / %lld episodes (%.1f s)",
+                       static_cast<long long>(done), static_cast<long long>(total), elapsed());
+        });
+    std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
+    gofresh::io::save_episode_directory(data, out, compress);
+    std::fprintf(stderr, "generate_dataset: %lld episodes, %lld transitions in %.1f s\n",
+                 static_cast<long long>(data.num_episodes()),
+                 static_cast<long long>(data.num_transitions()), elapsed());
+    return 0;
+  });
+}
