@@ -7,3 +7,4 @@ endfunction()
 
 gofresh_add_benchmark(nn_bench)
 gofresh_add_benchmark(data_bench)
+gofresh_add_benchmark(rnet_bench)

@@ -10,6 +10,7 @@ endfunction()
 gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
 gofresh_add_example(dataset_info dataset_info.cpp)
+gofresh_add_example(umaze umaze.cpp)
 
 if(GOFRESH_BUILD_TESTS)
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
@@ -20,6 +21,14 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
     PASS_REGULAR_EXPRESSION "\"episodes\": 20")
+  add_test(NAME example_umaze_tiny
+    COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
+  set_tests_properties(example_umaze_tiny PROPERTIES FIXTURES_SETUP umaze_tiny)
+  # A second run reuses the cached RNet.
+  add_test(NAME example_umaze_tiny_cached
+    COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
+  set_tests_properties(example_umaze_tiny_cached PROPERTIES FIXTURES_REQUIRED umaze_tiny
+    PASS_REGULAR_EXPRESSION "reusing")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"
@@ -29,6 +38,8 @@ if(GOFRESH_BUILD_TESTS)
     $<TARGET_FILE:dataset_info> ${_work}/missing)
   gofresh_expect_error(example_dataset_info_bad_file "error: .*savez.npz: no entry 'observations'"
     $<TARGET_FILE:dataset_info> ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz)
+  gofresh_expect_error(example_umaze_bad_data "error: .*savez.npz: no entry 'observations'"
+    $<TARGET_FILE:umaze> --data ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz --out ${_work}/bad)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
 endif()

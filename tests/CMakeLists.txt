@@ -30,6 +30,10 @@ gofresh_add_test(io_test
   io/npz_test.cpp
   io/dataset_files_test.cpp)
 
+gofresh_add_test(reachability_test
+  reachability/pair_sampler_test.cpp
+  reachability/rnet_test.cpp)
+
 gofresh_add_test(envs_test
   envs/point_umaze_test.cpp)
 
@@ -48,6 +52,7 @@ function(gofresh_add_compile_fail_test name source)
 endfunction()
 
 gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
+gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
 
 # Every public header compiles on its own.
 if(NOT GOFRESH_SANITIZE)

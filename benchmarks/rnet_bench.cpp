@@ -1,0 +1,89 @@
+// RNet throughput.
+//
+//   * RNetTrainStep: training pairs/s (two encoder passes, comparator, backward, Adam) at batch
+//     512 for the maze and walker sizes;
+//   * OneAgainstMany: one state scored against every node, pairs/s, through the fast path
+//     (folded BatchNorm, comparator first layer split and precomputed per node) and through the
+//     plain path (the folded comparator on the concatenated pair, replicated per node), in the
+//     same binary. The ratio of the two counters is the speed-up.
+#include <benchmark/benchmark.h>
+
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/nn/adam.hpp>
+#include <gofresh/reachability/node_query.hpp>
+#include <gofresh/reachability/rnet.hpp>
+
+namespace {
+
+using gofresh::Matrix;
+using gofresh::RNetConfig;
+using gofresh::RowVector;
+
+RNetConfig config_of(int64_t which) {
+  return which == 0 ? RNetConfig::maze() : RNetConfig::walker();
+}
+const char* name_of(int64_t which) { return which == 0 ? "maze" : "walker"; }
+
+void BM_RNetTrainStep(benchmark::State& state) {
+  gofresh::set_num_threads(static_cast<int>(state.range(1)));
+  const RNetConfig config = config_of(state.range(0));
+  gofresh::Rng rng(1);
+  gofresh::SiameseRNet<float> net(config, rng);
+  gofresh::nn::Adam<float> adam(net.parameters(), {.lr = 1e-3, .weight_decay = 1e-5});
+  Matrix<float> a(config.obs_dim, 512), b(config.obs_dim, 512);
+  gofresh::fill_uniform(rng, a, -1.f, 1.f);
+  gofresh::fill_uniform(rng, b, -1.f, 1.f);
+  RowVector<float> grad = RowVector<float>::Constant(512, 1.f / 512.f);
+  for (auto _ : state) {
+    adam.zero_grad();
+    benchmark::DoNotOptimize(net.forward(a, b).data());
+    net.backward(grad);
+    adam.step();
+  }
+  state.SetLabel(name_of(state.range(0)));
+  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(state.iterations() * 512),
+                                                 benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RNetTrainStep)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"walker", "threads"})
+    ->UseRealTime();
+
+template <bool Fast>
+void one_against_many(benchmark::State& state) {
+  gofresh::set_num_threads(1);
+  const RNetConfig config = config_of(state.range(0));
+  const gofresh::Index nodes = state.range(1);
+  gofresh::Rng rng(2);
+  gofresh::SiameseRNet<float> net(config, rng);
+  net.set_training(false);
+  const auto folded = net.fold();
+  Matrix<float> obs(config.obs_dim, nodes + 64);
+  gofresh::fill_uniform(rng, obs, -1.f, 1.f);
+  const Matrix<float> emb = folded.embed(obs);
+  const gofresh::NodeQuery<gofresh::FoldedRNet<float>> query(folded, emb.leftCols(nodes));
+  RowVector<float> out;
+  gofresh::Index k = 0;
+  for (auto _ : state) {
+    const auto e = emb.col(nodes + (k++ % 64));
+    if constexpr (Fast) {
+      query.logits(e, gofresh::Direction::kOut, out);
+    } else {
+      const Matrix<float> repeated = e.replicate(1, nodes);
+      out = folded.logits_concatenated(repeated, query.nodes());
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetLabel(name_of(state.range(0)));
+  state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(state.iterations() * nodes),
+                                                 benchmark::Counter::kIsRate);
+}
+
+void BM_OneAgainstManyFast(benchmark::State& state) { one_against_many<true>(state); }
+void BM_OneAgainstManyPlain(benchmark::State& state) { one_against_many<false>(state); }
+BENCHMARK(BM_OneAgainstManyFast)->ArgsProduct({{0, 1}, {1000}})->ArgNames({"walker", "nodes"});
+BENCHMARK(BM_OneAgainstManyPlain)->ArgsProduct({{0, 1}, {1000}})->ArgNames({"walker", "nodes"});
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,150 @@
+// umaze: the GO-FRESH pipeline on the point-mass U-maze.
+//
+//   umaze [--preset tiny|small|paper] [--data DIR | --episodes N --length T] [--seed S]
+//         [--threads K] [--out DIR] [--stop-after rnet]
+//
+// Stages: the dataset (generated, or loaded with --data), then the reachability network.
+// Results go to DIR/results.json; the trained RNet to DIR/rnet.bin, reused by later runs with
+// the same dataset and RNet settings (DIR/rnet.json records what it was trained on).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/envs/point_umaze.hpp>
+#include <gofresh/io/dataset_files.hpp>
+#include <gofresh/reachability/rnet.hpp>
+#include <gofresh/reachability/trainer.hpp>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "cli.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Preset {
+  gofresh::Index episodes;
+  gofresh::Index length;
+  gofresh::RNetTrainerConfig rnet;
+};
+
+// paper: the reference's maze settings (gofresh-reference.md section 3.3). small: a reduced
+// budget for 2 cores. tiny: a smoke run.
+Preset preset(const std::string& name) {
+  if (name == "paper")
+    return {10000, 1000, {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000}};
+  if (name == "small")
+    return {1000, 1000, {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000}};
+  return {100, 200, {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000}};
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return gofresh::examples::run_main("umaze", [&] {
+    CLI::App app{"GO-FRESH on the point-mass U-maze"};
+    std::string preset_name = "small";
+    std::string data_dir;
+    std::optional<gofresh::Index> episodes, length, rnet_epochs;
+    std::uint64_t seed = 0;
+    int threads = gofresh::num_threads();
+    std::string out = "out/umaze";
+    std::string stop_after = "rnet";
+    app.add_option("--preset", preset_name, "budget")
+        ->check(CLI::IsMember({"tiny", "small", "paper"}));
+    app.add_option("--data", data_dir, "load this dataset instead of generating one");
+    app.add_option("--episodes", episodes, "episodes to generate")->check(CLI::PositiveNumber);
+    app.add_option("--length", length, "steps per generated episode")->check(CLI::PositiveNumber);
+    app.add_option("--rnet-epochs", rnet_epochs, "override the preset's RNet epochs")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--seed", seed, "random seed");
+    app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
+    app.add_option("--out", out, "output directory");
+    app.add_option("--stop-after", stop_after, "last stage to run")->check(CLI::IsMember({"rnet"}));
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    gofresh::set_num_threads(threads);
+    Preset p = preset(preset_name);
+    if (episodes) p.episodes = *episodes;
+    if (length) p.length = *length;
+    if (rnet_epochs) p.rnet.epochs = *rnet_epochs;
+    p.rnet.seed = seed;
+    fs::create_directories(out);
+    json results;
+    results["config"] = {{"preset", preset_name}, {"seed", seed},           {"threads", threads},
+                         {"data", data_dir},      {"episodes", p.episodes}, {"length", p.length}};
+
+    // Stage 1: the dataset.
+    auto start = std::chrono::steady_clock::now();
+    const gofresh::EpisodeDataset data =
+        data_dir.empty() ? gofresh::envs::generate_umaze_dataset(
+                               {.episodes = p.episodes, .length = p.length, .seed = seed})
+                         : gofresh::io::load_dataset(data_dir);
+    if (data.obs_dim() != gofresh::envs::PointUMaze::kObsDim)
+      throw gofresh::IoError(gofresh::cat(data_dir, ": observations have ", data.obs_dim(),
+                                          " dimensions, the maze has 7"));
+    results["dataset"] = {{"episodes", data.num_episodes()},
+                          {"transitions", data.num_transitions()},
+                          {"seconds", seconds_since(start)}};
+    std::fprintf(stderr, "umaze: dataset of %lld episodes, %lld transitions (%.1f s)\n",
+                 static_cast<long long>(data.num_episodes()),
+                 static_cast<long long>(data.num_transitions()), seconds_since(start));
+
+    // Stage 2: the RNet, reused when trained before on the same data and settings.
+    start = std::chrono::steady_clock::now();
+    const gofresh::PairSamplerConfig sampler_config{.tau_reach = 5};
+    const json rnet_key = {{"data", data_dir.empty() ? json(results["config"]) : json(data_dir)},
+                           {"seed", seed},
+                           {"tau_reach", sampler_config.tau_reach},
+                           {"epochs", p.rnet.epochs},
+                           {"train_pairs", p.rnet.train_pairs},
+                           {"lr", p.rnet.lr}};
+    const fs::path rnet_path = fs::path(out) / "rnet.bin";
+    const fs::path rnet_meta = fs::path(out) / "rnet.json";
+    json rnet_json;
+    gofresh::SiameseRNet<float> rnet;
+    if (fs::exists(rnet_path) && fs::exists(rnet_meta) &&
+        (rnet_json = json::parse(gofresh::read_file(rnet_meta)), rnet_json["key"] == rnet_key)) {
+      rnet = gofresh::load_rnet<float>(rnet_path);
+      rnet_json["cached"] = true;
+      std::fprintf(stderr, "umaze: reusing %s\n", rnet_path.c_str());
+    } else {
+      gofresh::Rng rng(seed);
+      rnet = gofresh::SiameseRNet<float>(gofresh::RNetConfig::maze(), rng);
+      const gofresh::PairSampler sampler(data, sampler_config);
+      json epochs = json::array();
+      gofresh::train_rnet(rnet, data, sampler, p.rnet, [&](const gofresh::RNetEpoch& m) {
+        epochs.push_back({{"epoch", m.epoch},
+                          {"train_loss", m.train_loss},
+                          {"val_loss", m.val_loss},
+                          {"val_accuracy", m.val_accuracy},
+                          {"seconds", m.seconds}});
+        std::fprintf(stderr,
+                     "umaze: rnet epoch %lld/%lld  train loss %.4f  val loss %.4f  val acc %.4f\n",
+                     static_cast<long long>(m.epoch + 1), static_cast<long long>(p.rnet.epochs),
+                     m.train_loss, m.val_loss, m.val_accuracy);
+      });
+      gofresh::save_rnet(rnet_path, rnet);
+      rnet_json = {{"key", rnet_key}, {"epochs", epochs}, {"seconds", seconds_since(start)}};
+      gofresh::examples::write_json(rnet_meta, rnet_json);
+      rnet_json["cached"] = false;
+    }
+    rnet_json.erase("key");
+    rnet_json["model"] = rnet_path.string();
+    results["rnet"] = rnet_json;
+    gofresh::examples::write_json(fs::path(out) / "results.json", results);
+    std::fprintf(stderr, "umaze: wrote %s\n", (fs::path(out) / "results.json").c_str());
+    return 0;
+  });
+}
