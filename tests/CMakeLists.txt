@@ -34,6 +34,11 @@ gofresh_add_test(reachability_test
   reachability/pair_sampler_test.cpp
   reachability/rnet_test.cpp)
 
+gofresh_add_test(graph_test
+  graph/storage_test.cpp
+  graph/paths_test.cpp
+  graph/builder_test.cpp)
+
 gofresh_add_test(envs_test
   envs/point_umaze_test.cpp)
 

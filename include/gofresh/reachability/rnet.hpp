@@ -2,6 +2,7 @@
 /// The Siamese reachability network of GO-FRESH and its fast inference form.
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -257,6 +258,10 @@ class FoldedRNet {
   }
 
   /// Node embeddings prepared for one-against-many queries.
+  ///
+  /// The nodes' first-layer contributions A E and B E are stored hidden-unit-major, so scoring
+  /// one state against a run of nodes streams through contiguous memory; with the maze's
+  /// two-layer comparator the whole pass is a fused add-ReLU-FMA loop over nodes.
   class PreparedNodes {
    public:
     PreparedNodes(const FoldedRNet& net, const Matrix<S>& nodes)
@@ -264,19 +269,45 @@ class FoldedRNet {
 
     [[nodiscard]] Index num_nodes() const noexcept { return as_to_.cols(); }
 
+    /// First-layer pre-activation of the state's side: A e + b1 (kOut) or B e + b1 (kIn).
+    template <class Derived>
+    [[nodiscard]] Vector<S> first_layer(const Eigen::MatrixBase<Derived>& e,
+                                        Direction direction) const {
+      return (direction == Direction::kOut ? net_->a_ * e : net_->b_ * e) + net_->b1_;
+    }
+
+    /// out[0 .. end - begin) = logits against nodes [begin, end), given v = first_layer(e, d).
+    void logits_range(const Vector<S>& v, Direction direction, Index begin, Index end,
+                      S* out) const {
+      const RowMajor& p = direction == Direction::kOut ? as_to_ : as_from_;
+      const Index len = end - begin;
+      if (net_->comp_.size() == 1) {
+        const Layer& head = net_->comp_.back();
+        const S bias = head.b(0);
+        for (Index i = 0; i < len; ++i) out[i] = bias;
+        for (Index k = 0; k < p.rows(); ++k) {
+          const S vk = v(k);
+          const S wk = head.w(0, k);
+          const S* row = p.row(k).data() + begin;
+          for (Index i = 0; i < len; ++i) out[i] += wk * std::max(S(0), vk + row[i]);
+        }
+        return;
+      }
+      Matrix<S> h = (p.middleCols(begin, len).colwise() + v).cwiseMax(S(0));
+      Eigen::Map<RowVector<S>>(out, len) = net_->head(h);
+    }
+
     /// out (1 x num_nodes) = R(e -> node) for kOut, R(node -> e) for kIn.
     void logits(const Vector<S>& e, Direction direction, RowVector<S>& out) const {
-      const bool out_dir = direction == Direction::kOut;
-      const Vector<S> v = (out_dir ? net_->a_ * e : net_->b_ * e) + net_->b1_;
-      const Matrix<S>& nodes = out_dir ? as_to_ : as_from_;
-      Matrix<S> h = (nodes.colwise() + v).cwiseMax(S(0));
-      out = net_->head(h);
+      out.resize(num_nodes());
+      logits_range(first_layer(e, direction), direction, 0, num_nodes(), out.data());
     }
 
    private:
+    using RowMajor = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     const FoldedRNet* net_;
-    Matrix<S> as_from_;  // A E_nodes: the node on the "from" side
-    Matrix<S> as_to_;    // B E_nodes: the node on the "to" side
+    RowMajor as_from_;  // A E_nodes: the node on the "from" side
+    RowMajor as_to_;    // B E_nodes: the node on the "to" side
   };
 
   /// Precomputes the nodes' first-layer contributions. The FoldedRNet must outlive the result.

@@ -1,0 +1,237 @@
+#include <catch2/catch.hpp>
+
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/envs/point_umaze.hpp>
+#include <gofresh/graph/builder.hpp>
+#include <gofresh/reachability/rnet.hpp>
+#include <gofresh/reachability/trainer.hpp>
+
+#include "support/temp_dir.hpp"
+
+using gofresh::Direction;
+using gofresh::EpisodeDataset;
+using gofresh::Index;
+using gofresh::Matrix;
+using gofresh::RowVector;
+using gofresh::Vertex;
+
+namespace {
+
+// A user model on raw 2-D states: b is reachable from a when it lies within `radius` of
+// a + drift (directed when drift != 0). Logit = radius - distance.
+struct DriftModel {
+  using scalar_type = float;
+  float radius = 1.0f;
+  float drift = 0.3f;
+  Matrix<float> embed(const Matrix<float>& obs) const { return obs; }
+  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
+    Matrix<float> d = to - from;
+    d.row(0).array() -= drift;
+    return RowVector<float>(radius - d.colwise().norm().array());
+  }
+};
+static_assert(gofresh::ReachabilityModel<DriftModel>);
+
+EpisodeDataset random_walks(Index episodes, Index length, std::uint64_t seed) {
+  EpisodeDataset d(2, 2);
+  gofresh::Rng rng(seed);
+  for (Index e = 0; e < episodes; ++e) {
+    Matrix<float> obs(2, length + 1), act(2, length);
+    obs.col(0) << gofresh::uniform(rng, 0.f, 10.f), gofresh::uniform(rng, 0.f, 3.f);
+    for (Index t = 0; t < length; ++t) {
+      act.col(t) << gofresh::uniform(rng, -0.2f, 0.6f), gofresh::uniform(rng, -0.3f, 0.3f);
+      obs.col(t + 1) = obs.col(t) + act.col(t);
+    }
+    d.add_episode(obs, act);
+  }
+  return d;
+}
+
+// The sequential scan of the definition, for comparison.
+std::vector<Index> sequential_nodes(const DriftModel& m, const EpisodeDataset& d,
+                                    const gofresh::GraphBuilderConfig& c) {
+  std::vector<Index> nodes;
+  gofresh::Rng replace = gofresh::Rng(c.seed).split(1);
+  for (Index s = 0; s < d.num_states(); ++s) {
+    const Matrix<float> x = d.observation(s);
+    bool novel = true;
+    for (const Index n : nodes) {
+      const Matrix<float> y = d.observation(n);
+      if (m.logits(x, y)(0) > 0 || m.logits(y, x)(0) > 0) {
+        novel = false;
+        break;
+      }
+    }
+    if (!novel) continue;
+    if (static_cast<Index>(nodes.size()) < c.capacity)
+      nodes.push_back(s);
+    else if (c.overflow == gofresh::NodeOverflow::kReplaceRandom)
+      nodes[static_cast<std::size_t>(gofresh::uniform_int(replace, 0, c.capacity - 1))] = s;
+  }
+  return nodes;
+}
+
+std::vector<Index> node_states(const gofresh::ReachabilityGraph& g) {
+  std::vector<Index> out;
+  for (const auto& n : g.graph.nodes()) out.push_back(n.state);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("build_graph: node selection equals the sequential definition", "[graph][builder]") {
+  const DriftModel model;
+  const auto data = random_walks(30, 40, 1);
+  for (const auto overflow : {gofresh::NodeOverflow::kStop, gofresh::NodeOverflow::kReplaceRandom})
+    for (const Index capacity : {Index{5}, Index{1000}}) {
+      const gofresh::GraphBuilderConfig config{
+          .capacity = capacity, .overflow = overflow, .seed = 4};
+      const auto g = gofresh::build_graph(model, data, config);
+      INFO("capacity " << capacity << " overflow " << static_cast<int>(overflow));
+      CHECK(node_states(g) == sequential_nodes(model, data, config));
+    }
+}
+
+TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[graph][builder]") {
+  const DriftModel model;
+  const auto data = random_walks(40, 60, 2);
+  const auto g = gofresh::build_graph(model, data, {.capacity = 1000});
+  const Matrix<float> nodes = g.node_embeddings();
+  const Vertex n = g.num_nodes();
+  REQUIRE(n > 5);
+  // Nodes are pairwise not close; every state is close to some node (capacity not reached).
+  for (Vertex a = 0; a < n; ++a)
+    for (Vertex b = 0; b < n; ++b)
+      if (a != b) REQUIRE(model.logits(nodes.col(a), nodes.col(b))(0) <= 0);
+  // NN_out / NN_in are the argmaxes.
+  for (Index s = 0; s < data.num_states(); s += 7) {
+    const Matrix<float> x = data.observation(s).replicate(1, n);
+    Index out, in;
+    model.logits(x, nodes).maxCoeff(&out);
+    model.logits(nodes, x).maxCoeff(&in);
+    REQUIRE(g.nn_out[static_cast<std::size_t>(s)] == out);
+    REQUIRE(g.nn_in[static_cast<std::size_t>(s)] == in);
+  }
+  // Every edge with provenance is produced by one of its transitions under the three rules.
+  const auto& csr = g.graph.topology();
+  std::int64_t with_provenance = 0;
+  for (Vertex u = 0; u < n; ++u)
+    for (const Vertex v : csr.out_edges(u)) {
+      const auto transitions = g.provenance.of(csr.edge_index(u, v));
+      if (!transitions.empty()) ++with_provenance;
+      for (const auto t : transitions) {
+        const auto s0 = static_cast<std::size_t>(data.transition_state(t));
+        const auto s1 = s0 + 1;
+        const bool made = (g.nn_in[s0] == u && g.nn_out[s0] == v) ||
+                          (g.nn_in[s1] == u && g.nn_out[s1] == v) ||
+                          (g.nn_in[s0] == u && g.nn_out[s1] == v);
+        REQUIRE(made);
+      }
+    }
+  CHECK(with_provenance == g.graph.num_edges() - g.stats.connecting_edges);
+  // Strongly connected; distances are consistent with paths.
+  CHECK(gofresh::strongly_connected_components(csr).count == 1);
+  for (Vertex a = 0; a < n; a += 3)
+    for (Vertex b = 0; b < n; b += 5) {
+      const auto p = g.paths.path(a, b);
+      REQUIRE(p.size() == static_cast<std::size_t>(g.paths.hops(a, b)) + 1);
+    }
+  CHECK(g.graph_distance(0, 0) == g.paths.hops(g.nn_out[0], g.nn_in[0]));
+}
+
+TEST_CASE("build_graph: the graph is joined into one component", "[graph][builder]") {
+  // Two far-apart clusters of walks: no transition links them, so connection must.
+  const DriftModel model;
+  auto data = random_walks(10, 30, 3);
+  const auto far = random_walks(10, 30, 4);
+  for (Index e = 0; e < far.num_episodes(); ++e) {
+    Matrix<float> obs = far.episode_observations(e);
+    obs.row(1).array() += 100.f;
+    data.add_episode(obs, far.episode_actions(e));
+  }
+  const auto g = gofresh::build_graph(model, data, {.capacity = 1000});
+  CHECK(g.stats.components_before_connection > 1);
+  CHECK(g.stats.connecting_edges >= 2);
+  CHECK(gofresh::strongly_connected_components(g.graph.topology()).count == 1);
+}
+
+TEST_CASE("build_graph: deterministic across thread counts, subsampling included",
+          "[graph][builder]") {
+  const DriftModel model;
+  const auto data = random_walks(50, 50, 5);
+  const gofresh::GraphBuilderConfig config{
+      .capacity = 20, .node_ratio = 0.5, .edge_ratio = 0.3, .seed = 9};
+  gofresh::set_num_threads(1);
+  const auto one = gofresh::build_graph(model, data, config);
+  gofresh::set_num_threads(2);
+  const auto two = gofresh::build_graph(model, data, config);
+  CHECK(node_states(one) == node_states(two));
+  CHECK(one.nn_out == two.nn_out);
+  CHECK(one.graph.topology().targets() == two.graph.topology().targets());
+  CHECK(one.provenance.transitions == two.provenance.transitions);
+  CHECK(one.stats.transitions_used < data.num_transitions() / 2);
+}
+
+TEST_CASE("graph: save/load round trip and npz export", "[graph][builder]") {
+  gofresh::test::TempDir dir;
+  const DriftModel model;
+  const auto data = random_walks(20, 30, 6);
+  const auto g = gofresh::build_graph(model, data, {.capacity = 1000});
+  gofresh::save_graph(dir / "g.bin", g);
+  const auto back = gofresh::load_graph(dir / "g.bin");
+  CHECK(node_states(back) == node_states(g));
+  CHECK(back.graph.topology().targets() == g.graph.topology().targets());
+  CHECK(back.provenance.transitions == g.provenance.transitions);
+  CHECK(back.paths.hop_table() == g.paths.hop_table());
+  CHECK(back.nn_in == g.nn_in);
+  CHECK(back.node_observations() == g.node_observations());
+  std::string bytes = gofresh::read_file(dir / "g.bin");
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 4);
+  gofresh::write_file_atomic(dir / "bad.bin", bytes);
+  CHECK_THROWS_WITH(gofresh::load_graph(dir / "bad.bin"), Catch::Matchers::Contains("checksum"));
+
+  gofresh::export_graph_npz(dir / "g.npz", g);
+  const auto npz = gofresh::io::read_npz(dir / "g.npz");
+  const Vertex n = g.num_nodes();
+  CHECK(npz.at("node_obs", {n, 2}).size() == 2 * n);
+  CHECK(npz.at("edges", {g.graph.num_edges(), 2}).size() == 2 * g.graph.num_edges());
+  const auto hops = npz.at("hops", {n, n}).as_matrix<int>();  // hops(col = from, row = to)
+  for (Vertex a = 0; a < n; ++a)
+    for (Vertex b = 0; b < n; ++b) REQUIRE(hops(b, a) == g.paths.hops(a, b));
+  CHECK(npz.at("nn_out", {data.num_states()}).size() == data.num_states());
+}
+
+TEST_CASE("build_graph on the U-maze with a trained RNet learns the U", "[graph][builder][umaze]") {
+  using gofresh::envs::UMaze;
+  const auto data =
+      gofresh::envs::generate_umaze_dataset({.episodes = 300, .length = 500, .seed = 1});
+  gofresh::Rng rng(1);
+  gofresh::SiameseRNet<float> net(gofresh::RNetConfig::maze(), rng);
+  const gofresh::PairSampler sampler(data, {.tau_reach = 5});
+  const auto history = gofresh::train_rnet(
+      net, data, sampler, {.epochs = 6, .train_pairs = 100000, .val_pairs = 20000, .seed = 1});
+  REQUIRE(history.back().val_accuracy > 0.9);
+  const auto folded = net.fold();
+  const auto g = gofresh::build_graph(folded, data, {.capacity = 1000});
+  std::array<int, 5> per_room{};
+  for (const auto& node : g.graph.nodes())
+    ++per_room[static_cast<std::size_t>(UMaze::room_of(node.observation(0), node.observation(1)))];
+  for (int r = 1; r <= 4; ++r) CHECK(per_room[static_cast<std::size_t>(r)] > 5);
+  // Mean graph distance from room-1 states to room-2 and to room-4 states.
+  std::array<double, 5> sum{};
+  std::array<int, 5> count{};
+  for (Index s = 0; s < data.num_states(); s += 997) {
+    const auto o = data.observation(s);
+    if (UMaze::room_of(o(0), o(1)) != 1) continue;
+    for (Index t = 0; t < data.num_states(); t += 1009) {
+      const auto q = data.observation(t);
+      const int r = UMaze::room_of(q(0), q(1));
+      sum[static_cast<std::size_t>(r)] += g.graph_distance(s, t);
+      ++count[static_cast<std::size_t>(r)];
+    }
+  }
+  const double to2 = sum[2] / count[2];
+  const double to4 = sum[4] / count[4];
+  INFO("mean hops room 1 -> 2: " << to2 << ", room 1 -> 4: " << to4);
+  CHECK(to4 > 1.5 * to2);
+}
