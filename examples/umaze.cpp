@@ -1,11 +1,14 @@
 // umaze: the GO-FRESH pipeline on the point-mass U-maze.
 //
 //   umaze [--preset tiny|small|paper] [--data DIR | --episodes N --length T] [--seed S]
-//         [--threads K] [--out DIR] [--stop-after rnet]
+//         [--threads K] [--out DIR] [--stop-after rnet|graph]
 //
-// Stages: the dataset (generated, or loaded with --data), then the reachability network.
-// Results go to DIR/results.json; the trained RNet to DIR/rnet.bin, reused by later runs with
-// the same dataset and RNet settings (DIR/rnet.json records what it was trained on).
+// Stages: the dataset (generated, or loaded with --data), the reachability network, the graph
+// memory. Results go to DIR/results.json. The trained RNet (DIR/rnet.bin) and the graph
+// (DIR/graph.bin) are reused by later runs with the same inputs (DIR/rnet.json and
+// DIR/graph.json record what they were made from). The graph is also exported as
+// DIR/graph.npz, and drawn in DIR/graph.svg with the reward heatmaps of the paper's Figure 3
+// toward a goal in room 4 (DIR/reward_rnet.svg, DIR/reward_graph.svg).
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -13,33 +16,44 @@
 #include <filesystem>
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/point_umaze.hpp>
+#include <gofresh/graph/builder.hpp>
 #include <gofresh/io/dataset_files.hpp>
+#include <gofresh/reachability/node_query.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 #include <nlohmann/json.hpp>
 #include <optional>
 
 #include "cli.hpp"
+#include "maze_pictures.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using gofresh::Matrix;
 using nlohmann::json;
 
 struct Preset {
   gofresh::Index episodes;
   gofresh::Index length;
   gofresh::RNetTrainerConfig rnet;
+  gofresh::GraphBuilderConfig graph;
 };
 
 // paper: the reference's maze settings (gofresh-reference.md section 3.3). small: a reduced
 // budget for 2 cores. tiny: a smoke run.
 Preset preset(const std::string& name) {
+  // The graph scans every state and transition (the reference subsamples 1% of each).
+  const gofresh::GraphBuilderConfig graph{.capacity = 1000};
   if (name == "paper")
-    return {10000, 1000, {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000}};
+    return {10000,
+            1000,
+            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            graph};
   if (name == "small")
-    return {1000, 1000, {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000}};
-  return {100, 200, {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000}};
+    return {
+        1000, 1000, {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000}, graph};
+  return {100, 200, {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000}, graph};
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -68,7 +82,8 @@ int main(int argc, char** argv) {
     app.add_option("--seed", seed, "random seed");
     app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
     app.add_option("--out", out, "output directory");
-    app.add_option("--stop-after", stop_after, "last stage to run")->check(CLI::IsMember({"rnet"}));
+    app.add_option("--stop-after", stop_after, "last stage to run")
+        ->check(CLI::IsMember({"rnet", "graph"}));
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -143,6 +158,86 @@ int main(int argc, char** argv) {
     rnet_json.erase("key");
     rnet_json["model"] = rnet_path.string();
     results["rnet"] = rnet_json;
+    if (stop_after == "rnet") {
+      gofresh::examples::write_json(fs::path(out) / "results.json", results);
+      std::fprintf(stderr, "umaze: wrote %s\n", (fs::path(out) / "results.json").c_str());
+      return 0;
+    }
+
+    // Stage 3: the graph memory.
+    start = std::chrono::steady_clock::now();
+    const gofresh::FoldedRNet<float> folded = rnet.fold();
+    const json graph_key = {{"rnet", rnet_key},
+                            {"capacity", p.graph.capacity},
+                            {"node_ratio", p.graph.node_ratio},
+                            {"edge_ratio", p.graph.edge_ratio}};
+    const fs::path graph_path = fs::path(out) / "graph.bin";
+    const fs::path graph_meta = fs::path(out) / "graph.json";
+    gofresh::ReachabilityGraph graph;
+    bool graph_cached = false;
+    if (fs::exists(graph_path) && fs::exists(graph_meta) &&
+        json::parse(gofresh::read_file(graph_meta))["key"] == graph_key) {
+      graph = gofresh::load_graph(graph_path);
+      graph_cached = true;
+      std::fprintf(stderr, "umaze: reusing %s\n", graph_path.c_str());
+    } else {
+      p.graph.seed = seed;
+      graph = gofresh::build_graph(folded, data, p.graph, [](const std::string& line) {
+        std::fprintf(stderr, "umaze: graph: %s\n", line.c_str());
+      });
+      gofresh::save_graph(graph_path, graph);
+      gofresh::examples::write_json(graph_meta, {{"key", graph_key}});
+    }
+    gofresh::export_graph_npz(fs::path(out) / "graph.npz", graph);
+    const auto& st = graph.stats;
+    results["graph"] = {{"num_nodes", graph.num_nodes()},
+                        {"num_edges", graph.graph.num_edges()},
+                        {"states_scanned", st.states_scanned},
+                        {"nodes_replaced", st.nodes_replaced},
+                        {"transitions_used", st.transitions_used},
+                        {"components_before_connection", st.components_before_connection},
+                        {"connecting_edges", st.connecting_edges},
+                        {"seconds", st.seconds_total()},
+                        {"seconds_embed", st.seconds_embed},
+                        {"seconds_nodes", st.seconds_nodes},
+                        {"seconds_nearest", st.seconds_nearest},
+                        {"seconds_edges", st.seconds_edges},
+                        {"seconds_connect", st.seconds_connect},
+                        {"seconds_paths", st.seconds_paths},
+                        {"cached", graph_cached},
+                        {"file", graph_path.string()}};
+
+    // Pictures: the graph, and rewards toward a goal in room 4 (Figure 3 b, c), with unit
+    // weight and scale: RNet only, sigmoid(R(s -> g)) - 1; graph, -d_g(s, g) + that.
+    gofresh::examples::draw_graph_svg(fs::path(out) / "graph.svg", graph);
+    const gofresh::envs::Point2 goal{20, -4};
+    const Matrix<float> goal_obs =
+        gofresh::envs::PointUMaze::observation_of<float>({goal.x, goal.y, 0});
+    const Matrix<float> goal_emb = folded.embed(goal_obs);
+    const gofresh::NodeQuery<gofresh::FoldedRNet<float>> query(folded, graph.node_embeddings());
+    gofresh::RowVector<float> scratch;
+    const gofresh::Vertex goal_node = static_cast<gofresh::Vertex>(
+        query.best(goal_emb.col(0), gofresh::Direction::kIn, scratch).first);
+    auto rnet_term = [&](double x, double y) {
+      const Matrix<float> e =
+          folded.embed(gofresh::envs::PointUMaze::observation_of<float>({x, y, 0}));
+      const double logit = folded.logits(e, goal_emb)(0);
+      return 1.0 / (1.0 + std::exp(-logit)) - 1.0;
+    };
+    gofresh::examples::draw_heatmap_svg(fs::path(out) / "reward_rnet.svg",
+                                        "RNet-only reward toward the goal", goal, rnet_term);
+    gofresh::examples::draw_heatmap_svg(
+        fs::path(out) / "reward_graph.svg", "graph reward toward the goal", goal,
+        [&](double x, double y) {
+          const Matrix<float> e =
+              folded.embed(gofresh::envs::PointUMaze::observation_of<float>({x, y, 0}));
+          const gofresh::Vertex from = static_cast<gofresh::Vertex>(
+              query.best(e.col(0), gofresh::Direction::kOut, scratch).first);
+          return -static_cast<double>(graph.paths.hops(from, goal_node)) + rnet_term(x, y);
+        });
+    results["graph"]["pictures"] = {"graph.svg", "reward_rnet.svg", "reward_graph.svg"};
+    std::fprintf(stderr, "umaze: graph of %d nodes, %lld edges (%.1f s)\n", graph.num_nodes(),
+                 static_cast<long long>(graph.graph.num_edges()), seconds_since(start));
     gofresh::examples::write_json(fs::path(out) / "results.json", results);
     std::fprintf(stderr, "umaze: wrote %s\n", (fs::path(out) / "results.json").c_str());
     return 0;

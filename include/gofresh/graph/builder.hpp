@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
@@ -82,12 +84,19 @@ class NodeScorer {
     Vector<S> e, out, in;
   };
   StateKey key(const Vector<S>& e) const {
-    StateKey k{e, {}, {}};
+    StateKey k;
+    key_into(e, k);
+    return k;
+  }
+  // As key(), reusing k's storage (no allocation once sized).
+  template <class Derived>
+  void key_into(const Eigen::MatrixBase<Derived>& e, StateKey& k) const {
     if constexpr (kRanged) {
       k.out = prepared_->first_layer(e, Direction::kOut);
       k.in = prepared_->first_layer(e, Direction::kIn);
+    } else {
+      k.e = e;
     }
-    return k;
   }
 
   void range(const StateKey& k, Direction d, Index begin, Index end, S* out) const {
@@ -111,70 +120,74 @@ class NodeScorer {
 
 }  // namespace detail
 
-/// Builds the graph memory.
-///
-/// 1. Embeds every dataset state once.
-/// 2. Node selection: scans states in dataset order (a `node_ratio` Bernoulli subsample) and
-///    adds a state iff R(s -> n) <= threshold and R(n -> s) <= threshold for every current
-///    node n (the first state always). The scan has sequential semantics but runs in parallel:
-///    each chunk of states is tested against the nodes at the chunk's start (stopping at the
-///    first close node), then resolved in order against the nodes the chunk itself added or
-///    replaced, so the result is exactly that of the sequential scan, on any thread count.
-/// 3. NN_out(s) = argmax_n R(s -> n) and NN_in(s) = argmax_n R(n -> s) for every state.
-/// 4. Edges: per used transition (s_t, s_t+1), NN_in(s_t) -> NN_out(s_t),
-///    NN_in(s_t+1) -> NN_out(s_t+1) and NN_in(s_t) -> NN_out(s_t+1), self-loops dropped, each
-///    remembering the transitions that created it.
-/// 5. Strong connectivity: while there is more than one strongly connected component, the
-///    smallest (lowest label on ties) gets the single best-logit edge in or out of it (the
-///    incoming one on ties), as the reference, with reachability by BFS instead of
-///    Floyd-Warshall.
-/// 6. All-pairs hop counts and next hops by one BFS per node.
-///
-/// `log` (optional) receives one line per stage.
-/// @throws std::invalid_argument for a bad configuration, an empty dataset or a model whose
-/// input size does not match the observations.
+/// Nodes chosen by select_nodes.
+template <Scalar S>
+struct NodeSelection {
+  std::vector<Index> states;  ///< dataset state of each node
+  Matrix<S> embeddings;       ///< one column per node
+  Index scanned = 0;          ///< states considered (after subsampling)
+  Index replaced = 0;         ///< overwrites of full-memory slots
+};
+
+/// Nearest nodes of every state (NN_in equals NN_out in the undirected case).
+struct NearestNodes {
+  std::vector<Vertex> out;  ///< argmax_n R(s -> n)
+  std::vector<Vertex> in;   ///< argmax_n R(n -> s)
+};
+
+/// One (from, to) edge occurrence created by a dataset transition.
+struct EdgeRecord {
+  Vertex from, to;
+  std::int64_t transition;
+};
+
+/// Edges built from transitions: the topology, its reverse, and every occurrence sorted by
+/// (from, to, transition).
+struct EdgeSet {
+  AdjacencyList adjacency, reverse;
+  std::vector<EdgeRecord> records;
+  Index transitions_used = 0;
+};
+
+/// Embeds every dataset state (in chunks, so any dataset size works): feat x num_states.
 template <ReachabilityModel M>
-[[nodiscard]] ReachabilityGraph build_graph(
-    const M& model, const EpisodeDataset& data, const GraphBuilderConfig& config,
-    const std::function<void(const std::string&)>& log = {}) {
+[[nodiscard]] Matrix<typename M::scalar_type> embed_states(const M& model,
+                                                           const EpisodeDataset& data) {
   using S = typename M::scalar_type;
-  using detail::Clock;
-  config.validate();
-  GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
-  ReachabilityGraph result;
-  result.directed = config.directed;
-  GraphBuildStats& stats = result.stats;
-  auto say = [&](const std::string& line) {
-    if (log) log(line);
-  };
   const Index num_states = data.num_states();
-  const Rng base(config.seed);
-
-  // 1. Embeddings, in chunks so any dataset size works.
-  auto t0 = Clock::now();
   Matrix<S> emb;
-  {
-    constexpr Index kChunk = 1 << 16;
-    for (Index b = 0; b < num_states; b += kChunk) {
-      const Index n = std::min(kChunk, num_states - b);
-      const Matrix<S> obs = data.observations().middleCols(b, n).template cast<S>();
-      const Matrix<S> e = model.embed(obs);
-      if (b == 0) emb.resize(e.rows(), num_states);
-      emb.middleCols(b, n) = e;
-    }
+  constexpr Index kChunk = 1 << 16;
+  for (Index b = 0; b < num_states; b += kChunk) {
+    const Index n = std::min(kChunk, num_states - b);
+    const Matrix<S> obs = data.observations().middleCols(b, n).template cast<S>();
+    const Matrix<S> e = model.embed(obs);
+    if (b == 0) emb.resize(e.rows(), num_states);
+    emb.middleCols(b, n) = e;
   }
-  stats.seconds_embed = detail::seconds_since(t0);
-  say(cat("embedded ", num_states, " states in ", stats.seconds_embed, " s"));
+  return emb;
+}
 
-  // 2. Node selection.
-  t0 = Clock::now();
+/// Node selection: scans states in order (a `node_ratio` Bernoulli subsample) and adds a state
+/// iff R(s -> n) <= threshold and R(n -> s) <= threshold for every current node n (the first
+/// state always). The scan has sequential semantics but runs in parallel: each chunk of states
+/// is tested against the nodes at the chunk's start (stopping at the first close node, tried
+/// first at the node that was close to the previous state), then resolved in order against
+/// the nodes the chunk itself added or replaced. The result is exactly that of the sequential
+/// scan, on any thread count.
+template <ReachabilityModel M>
+[[nodiscard]] NodeSelection<typename M::scalar_type> select_nodes(
+    const M& model, const Matrix<typename M::scalar_type>& emb, const GraphBuilderConfig& config) {
+  using S = typename M::scalar_type;
+  config.validate();
+  const Index num_states = emb.cols();
+  const Rng base(config.seed);
   const auto threshold = static_cast<S>(config.threshold);
-  std::vector<Index> node_state;          // dataset state of each node slot
+  NodeSelection<S> sel;
   std::vector<std::uint32_t> generation;  // bumped when a slot is replaced
   Rng replace_rng = base.split(1);
   const Rng node_rng = base.split(2);
   constexpr Index kBlock = 256;  // nodes tested per early-exit step
-  // Is embedding k close to a node of `nodes` (columns [0, count))? Returns a witness or -1.
+  // Is e close to one of the scorer's first `count` nodes? Returns a witness or -1.
   auto close_to = [&](const detail::NodeScorer<M>& scorer, const Vector<S>& e, Index count,
                       Index hint, std::vector<S>& scratch) -> Index {
     const auto key = scorer.key(e);
@@ -196,138 +209,139 @@ template <ReachabilityModel M>
     return -1;
   };
   Matrix<S> nodes(emb.rows(), config.capacity);
-  {
-    Index chunk = 64;  // grows geometrically: early chunks add many nodes
-    std::vector<Index> witness;
-    std::vector<std::uint32_t> witness_generation;
-    std::vector<char> considered;
-    for (Index begin = 0; begin < num_states;
-         begin += chunk, chunk = std::min<Index>(chunk * 2, 1 << 15)) {
-      const Index end = std::min(num_states, begin + chunk);
-      const Index count = static_cast<Index>(node_state.size());
-      const Matrix<S> snapshot = nodes.leftCols(count);
-      const detail::NodeScorer<M> scorer(model, snapshot);
-      witness.assign(static_cast<std::size_t>(end - begin), -1);
-      witness_generation.assign(witness.size(), 0);
-      considered.assign(witness.size(), 0);
-      // Subsampling draws: one stream per chunk of 4096 states, fixed by position.
-      constexpr Index kDraw = 4096;
-      for (Index s = begin; s < end; ++s) {
-        if (config.node_ratio >= 1.0) {
-          considered[static_cast<std::size_t>(s - begin)] = 1;
-        } else {
-          Rng r = node_rng.split(static_cast<std::uint64_t>(s / kDraw))
-                      .split(static_cast<std::uint64_t>(s % kDraw));
-          considered[static_cast<std::size_t>(s - begin)] = bernoulli(r, config.node_ratio) ? 1 : 0;
-        }
+  std::vector<Index> witness;
+  std::vector<std::uint32_t> witness_generation;
+  std::vector<char> considered;
+  constexpr Index kDraw = 4096;  // subsampling: one stream per 4096 states, fixed by position
+  // Chunks grow geometrically: the first ones add many nodes.
+  for (Index begin = 0, chunk = 64; begin < num_states;
+       begin += chunk, chunk = std::min<Index>(chunk * 2, 1 << 15)) {
+    const Index end = std::min(num_states, begin + chunk);
+    const auto count = static_cast<Index>(sel.states.size());
+    const Matrix<S> snapshot = nodes.leftCols(count);
+    const detail::NodeScorer<M> scorer(model, snapshot);
+    witness.assign(static_cast<std::size_t>(end - begin), -1);
+    witness_generation.assign(witness.size(), 0);
+    considered.assign(witness.size(), 1);
+    if (config.node_ratio < 1.0)
+      for (Index st = begin; st < end; ++st) {
+        Rng r = node_rng.split(static_cast<std::uint64_t>(st / kDraw))
+                    .split(static_cast<std::uint64_t>(st % kDraw));
+        // The first state is always a node, as in the reference.
+        considered[static_cast<std::size_t>(st - begin)] =
+            st == 0 || bernoulli(r, config.node_ratio) ? 1 : 0;
       }
-      if (count > 0) {
-        parallel_for_chunks(end - begin, 512, [&](Index, Index b, Index e) {
-          std::vector<S> scratch;
-          Index hint = -1;
-          for (Index i = b; i < e; ++i) {
-            if (!considered[static_cast<std::size_t>(i)]) continue;
-            const Vector<S> v = emb.col(begin + i);
-            const Index w = close_to(scorer, v, count, hint, scratch);
-            witness[static_cast<std::size_t>(i)] = w;
-            if (w >= 0) {
-              witness_generation[static_cast<std::size_t>(i)] =
-                  generation[static_cast<std::size_t>(w)];
-              hint = w;
-            }
+    if (count > 0) {
+      parallel_for_chunks(end - begin, 512, [&](Index, Index b, Index e) {
+        std::vector<S> scratch;
+        Index hint = -1;
+        for (Index i = b; i < e; ++i) {
+          if (!considered[static_cast<std::size_t>(i)]) continue;
+          const Index w = close_to(scorer, emb.col(begin + i), count, hint, scratch);
+          witness[static_cast<std::size_t>(i)] = w;
+          if (w >= 0) {
+            witness_generation[static_cast<std::size_t>(i)] =
+                generation[static_cast<std::size_t>(w)];
+            hint = w;
           }
-        });
-      }
-      // Resolve in order against what this chunk changed.
-      std::vector<Index> changed;  // slots added or replaced during this chunk
-      std::vector<S> scratch;
-      for (Index i = 0; i < end - begin; ++i) {
-        if (!considered[static_cast<std::size_t>(i)]) continue;
-        ++stats.states_scanned;
-        const Index s = begin + i;
-        const Index w = witness[static_cast<std::size_t>(i)];
-        if (w >= 0 && generation[static_cast<std::size_t>(w)] ==
-                          witness_generation[static_cast<std::size_t>(i)])
-          continue;  // its witness is still a node: not novel
-        const Vector<S> v = emb.col(s);
-        bool novel;
-        if (w >= 0) {
-          // The witness was replaced: test against all current nodes.
-          const Matrix<S> now = nodes.leftCols(static_cast<Index>(node_state.size()));
-          const detail::NodeScorer<M> full(model, now);
-          novel = close_to(full, v, now.cols(), -1, scratch) < 0;
-        } else if (!changed.empty()) {
-          Matrix<S> fresh(nodes.rows(), static_cast<Index>(changed.size()));
-          for (std::size_t k = 0; k < changed.size(); ++k)
-            fresh.col(static_cast<Index>(k)) = nodes.col(changed[k]);
-          const detail::NodeScorer<M> partial(model, fresh);
-          novel = close_to(partial, v, fresh.cols(), -1, scratch) < 0;
-        } else {
-          novel = true;
         }
-        if (!novel) continue;
-        Index slot;
-        if (static_cast<Index>(node_state.size()) < config.capacity) {
-          slot = static_cast<Index>(node_state.size());
-          node_state.push_back(s);
-          generation.push_back(0);
-        } else if (config.overflow == NodeOverflow::kReplaceRandom) {
-          slot = uniform_int(replace_rng, 0, config.capacity - 1);
-          node_state[static_cast<std::size_t>(slot)] = s;
-          ++generation[static_cast<std::size_t>(slot)];
-          ++stats.nodes_replaced;
-        } else {
-          continue;
-        }
-        nodes.col(slot) = v;
-        if (std::find(changed.begin(), changed.end(), slot) == changed.end())
-          changed.push_back(slot);
+      });
+    }
+    // Resolve in order against what this chunk changed.
+    std::vector<Index> changed;  // slots added or replaced during this chunk
+    std::vector<S> scratch;
+    for (Index i = 0; i < end - begin; ++i) {
+      if (!considered[static_cast<std::size_t>(i)]) continue;
+      ++sel.scanned;
+      const Index w = witness[static_cast<std::size_t>(i)];
+      if (w >= 0 && generation[static_cast<std::size_t>(w)] ==
+                        witness_generation[static_cast<std::size_t>(i)])
+        continue;  // its witness is still a node: not novel
+      const Vector<S> v = emb.col(begin + i);
+      bool novel = true;
+      if (w >= 0) {
+        // The witness was replaced meanwhile: test against all current nodes.
+        const Matrix<S> now = nodes.leftCols(static_cast<Index>(sel.states.size()));
+        novel = close_to(detail::NodeScorer<M>(model, now), v, now.cols(), -1, scratch) < 0;
+      } else if (!changed.empty()) {
+        Matrix<S> fresh(nodes.rows(), static_cast<Index>(changed.size()));
+        for (std::size_t k = 0; k < changed.size(); ++k)
+          fresh.col(static_cast<Index>(k)) = nodes.col(changed[k]);
+        novel = close_to(detail::NodeScorer<M>(model, fresh), v, fresh.cols(), -1, scratch) < 0;
       }
+      if (!novel) continue;
+      Index slot;
+      if (static_cast<Index>(sel.states.size()) < config.capacity) {
+        slot = static_cast<Index>(sel.states.size());
+        sel.states.push_back(begin + i);
+        generation.push_back(0);
+      } else if (config.overflow == NodeOverflow::kReplaceRandom) {
+        slot = uniform_int(replace_rng, 0, config.capacity - 1);
+        sel.states[static_cast<std::size_t>(slot)] = begin + i;
+        ++generation[static_cast<std::size_t>(slot)];
+        ++sel.replaced;
+      } else {
+        continue;
+      }
+      nodes.col(slot) = v;
+      if (std::find(changed.begin(), changed.end(), slot) == changed.end()) changed.push_back(slot);
     }
   }
-  const auto n = static_cast<Vertex>(node_state.size());
-  nodes.conservativeResize(Eigen::NoChange, n);
-  stats.seconds_nodes = detail::seconds_since(t0);
-  say(cat("selected ", n, " nodes from ", stats.states_scanned, " states (", stats.nodes_replaced,
-          " replacements) in ", stats.seconds_nodes, " s"));
+  nodes.conservativeResize(Eigen::NoChange, static_cast<Index>(sel.states.size()));
+  sel.embeddings = std::move(nodes);
+  return sel;
+}
 
-  // 3. Nearest nodes of every state.
-  t0 = Clock::now();
-  result.nn_out.resize(static_cast<std::size_t>(num_states));
-  result.nn_in.resize(static_cast<std::size_t>(num_states));
-  {
-    const detail::NodeScorer<M> scorer(model, nodes);
-    parallel_for_chunks(num_states, 2048, [&](Index, Index b, Index e) {
-      std::vector<S> out(static_cast<std::size_t>(n));
-      for (Index s = b; s < e; ++s) {
-        const auto key = scorer.key(emb.col(s));
-        for (const Direction d : {Direction::kOut, Direction::kIn}) {
-          if (!config.directed && d == Direction::kIn) break;
-          scorer.range(key, d, 0, n, out.data());
-          const auto best = std::max_element(out.begin(), out.end()) - out.begin();
-          (d == Direction::kOut ? result.nn_out : result.nn_in)[static_cast<std::size_t>(s)] =
-              static_cast<Vertex>(best);
-        }
+/// NN_out(s) = argmax_n R(s -> n) and NN_in(s) = argmax_n R(n -> s) for every embedding,
+/// through the model's fast path when it has one, in parallel chunks (memory stays bounded:
+/// one row of logits per thread).
+template <ReachabilityModel M>
+[[nodiscard]] NearestNodes nearest_nodes(const M& model, const Matrix<typename M::scalar_type>& emb,
+                                         const Matrix<typename M::scalar_type>& nodes,
+                                         bool directed = true) {
+  using S = typename M::scalar_type;
+  GOFRESH_EXPECTS(nodes.cols() >= 1, "nearest_nodes: there are no nodes");
+  const Index num_states = emb.cols();
+  const Index n = nodes.cols();
+  NearestNodes nn;
+  nn.out.resize(static_cast<std::size_t>(num_states));
+  nn.in.resize(static_cast<std::size_t>(directed ? num_states : 0));
+  const detail::NodeScorer<M> scorer(model, nodes);
+  parallel_for_chunks(num_states, 2048, [&](Index, Index b, Index e) {
+    RowVector<S> out(n);
+    typename detail::NodeScorer<M>::StateKey key;
+    for (Index s = b; s < e; ++s) {
+      scorer.key_into(emb.col(s), key);
+      for (const Direction d : {Direction::kOut, Direction::kIn}) {
+        if (!directed && d == Direction::kIn) break;
+        scorer.range(key, d, 0, n, out.data());
+        // First maximum: a vectorised max, then a scan for its first position (Eigen's
+        // maxCoeff(&index) and std::max_element are scalar, several times slower).
+        const S top = out.maxCoeff();
+        Index best = 0;
+        while (best + 1 < n && !(out(best) >= top)) ++best;
+        (d == Direction::kOut ? nn.out : nn.in)[static_cast<std::size_t>(s)] =
+            static_cast<Vertex>(best);
       }
-    });
-    if (!config.directed) result.nn_in = result.nn_out;
-  }
-  stats.seconds_nearest = detail::seconds_since(t0);
-  say(cat("nearest nodes of ", num_states, " states in ", stats.seconds_nearest, " s"));
+    }
+  });
+  if (!directed) nn.in = nn.out;
+  return nn;
+}
 
-  // 4. Edges with provenance: (from, to, transition), gathered per chunk, then bucketed by
-  // `from` and sorted, which keeps the result independent of the thread count.
-  t0 = Clock::now();
-  struct EdgeRecord {
-    Vertex from, to;
-    std::int64_t transition;
-  };
+/// Edges from transitions: for each used transition (s_t, s_t+1) (an `edge_ratio` Bernoulli
+/// subsample), NN_in(s_t) -> NN_out(s_t), NN_in(s_t+1) -> NN_out(s_t+1) and
+/// NN_in(s_t) -> NN_out(s_t+1) in the directed case, NN(s_t) <-> NN(s_t+1) in the undirected
+/// one; self-loops dropped. Occurrences are gathered per chunk, bucketed by `from` and sorted,
+/// so the result does not depend on the thread count.
+[[nodiscard]] inline EdgeSet build_edges(const EpisodeDataset& data, const NearestNodes& nn,
+                                         Vertex num_nodes, const GraphBuilderConfig& config) {
   const Index num_transitions = data.num_transitions();
   constexpr Index kEdgeChunk = 1 << 15;
   const Index edge_chunks = (num_transitions + kEdgeChunk - 1) / kEdgeChunk;
   std::vector<std::vector<EdgeRecord>> per_chunk(static_cast<std::size_t>(edge_chunks));
   std::vector<Index> used(static_cast<std::size_t>(edge_chunks), 0);
-  const Rng edge_rng = base.split(3);
+  const Rng edge_rng = Rng(config.seed).split(3);
   parallel_for(edge_chunks, [&](Index c) {
     Rng rng = edge_rng.split(static_cast<std::uint64_t>(c));
     auto& out = per_chunk[static_cast<std::size_t>(c)];
@@ -344,137 +358,200 @@ template <ReachabilityModel M>
         if (u != v) out.push_back({u, v, t});
       };
       if (config.directed) {
-        add(result.nn_in[s0], result.nn_out[s0]);
-        add(result.nn_in[s1], result.nn_out[s1]);
-        add(result.nn_in[s0], result.nn_out[s1]);
+        add(nn.in[s0], nn.out[s0]);
+        add(nn.in[s1], nn.out[s1]);
+        add(nn.in[s0], nn.out[s1]);
       } else {
-        add(result.nn_out[s0], result.nn_out[s1]);
-        add(result.nn_out[s1], result.nn_out[s0]);
+        add(nn.out[s0], nn.out[s1]);
+        add(nn.out[s1], nn.out[s0]);
       }
     }
   });
-  for (const Index u : used) stats.transitions_used += u;
-  // Bucket by `from`, then sort each bucket by (to, transition).
-  std::vector<std::int64_t> bucket(static_cast<std::size_t>(n) + 1, 0);
+  EdgeSet set;
+  for (const Index u : used) set.transitions_used += u;
+  std::vector<std::int64_t> bucket(static_cast<std::size_t>(num_nodes) + 1, 0);
   for (const auto& chunk : per_chunk)
     for (const auto& r : chunk) ++bucket[static_cast<std::size_t>(r.from) + 1];
   for (std::size_t i = 1; i < bucket.size(); ++i) bucket[i] += bucket[i - 1];
-  std::vector<EdgeRecord> records(static_cast<std::size_t>(bucket.back()));
+  set.records.resize(static_cast<std::size_t>(bucket.back()));
   {
     std::vector<std::int64_t> fill(bucket.begin(), bucket.end() - 1);
     for (auto& chunk : per_chunk) {
       for (const auto& r : chunk)
-        records[static_cast<std::size_t>(fill[static_cast<std::size_t>(r.from)]++)] = r;
+        set.records[static_cast<std::size_t>(fill[static_cast<std::size_t>(r.from)]++)] = r;
       std::vector<EdgeRecord>().swap(chunk);
     }
   }
-  parallel_for(n, [&](Index u) {
-    std::sort(records.begin() + bucket[static_cast<std::size_t>(u)],
-              records.begin() + bucket[static_cast<std::size_t>(u) + 1],
+  parallel_for(num_nodes, [&](Index u) {
+    std::sort(set.records.begin() + bucket[static_cast<std::size_t>(u)],
+              set.records.begin() + bucket[static_cast<std::size_t>(u) + 1],
               [](const EdgeRecord& a, const EdgeRecord& b) {
                 return a.to != b.to ? a.to < b.to : a.transition < b.transition;
               });
   });
-  AdjacencyList adjacency(n), reverse(n);
-  for (std::size_t i = 0; i < records.size(); ++i)
-    if (i == 0 || records[i].from != records[i - 1].from || records[i].to != records[i - 1].to) {
-      adjacency.add_edge(records[i].from, records[i].to);
-      reverse.add_edge(records[i].to, records[i].from);
+  set.adjacency = AdjacencyList(num_nodes);
+  set.reverse = AdjacencyList(num_nodes);
+  const auto& r = set.records;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (i == 0 || r[i].from != r[i - 1].from || r[i].to != r[i - 1].to) {
+      set.adjacency.add_edge(r[i].from, r[i].to);
+      set.reverse.add_edge(r[i].to, r[i].from);
     }
-  stats.seconds_edges = detail::seconds_since(t0);
-  say(cat(adjacency.num_edges(), " edges from ", stats.transitions_used, " transitions in ",
+  return set;
+}
+
+/// Result of connect_components.
+struct Connection {
+  Index components_before = 0;
+  Index edges_added = 0;
+};
+
+/// Makes the graph strongly connected as the reference does: while there is more than one
+/// strongly connected component, the smallest (lowest label on ties) gets the single
+/// best-logit edge out of it (to a node it cannot reach) or into it (from a node that cannot
+/// reach it), the incoming one on ties; undirected graphs get the best edge both ways.
+/// Reachability is one BFS per round instead of the reference's Floyd-Warshall.
+template <ReachabilityModel M>
+Connection connect_components(const M& model, const Matrix<typename M::scalar_type>& nodes,
+                              EdgeSet& edges, bool directed = true) {
+  using S = typename M::scalar_type;
+  const auto n = static_cast<Vertex>(nodes.cols());
+  Connection result;
+  const NodeQuery<M> query(model, nodes);
+  RowVector<S> scores;
+  auto link = [&](Vertex u, Vertex v) {
+    edges.adjacency.add_edge(u, v);
+    edges.reverse.add_edge(v, u);
+    ++result.edges_added;
+  };
+  for (bool first = true;; first = false) {
+    // Undirected graphs have two-way edges, so their SCCs are the connected components.
+    const Components comps = strongly_connected_components(edges.adjacency);
+    if (first) result.components_before = comps.count;
+    if (comps.count <= 1) break;
+    std::vector<Index> size(static_cast<std::size_t>(comps.count), 0);
+    for (const Vertex l : comps.label) ++size[static_cast<std::size_t>(l)];
+    const auto smallest =
+        static_cast<Vertex>(std::min_element(size.begin(), size.end()) - size.begin());
+    std::vector<Vertex> members;
+    for (Vertex v = 0; v < n; ++v)
+      if (comps.label[static_cast<std::size_t>(v)] == smallest) members.push_back(v);
+    const std::vector<char> reach_out = reachable_from(edges.adjacency, members.front());
+    const std::vector<char> reach_in = reachable_from(edges.reverse, members.front());
+    struct Candidate {
+      S logit = -std::numeric_limits<S>::infinity();
+      Vertex from = -1, to = -1;
+    } best_out, best_in;
+    for (const Vertex c : members) {
+      query.logits(nodes.col(c), Direction::kOut, scores);
+      for (Vertex m = 0; m < n; ++m)
+        if (!reach_out[static_cast<std::size_t>(m)] && scores(m) > best_out.logit)
+          best_out = {scores(m), c, m};
+      if (!directed) continue;
+      query.logits(nodes.col(c), Direction::kIn, scores);
+      for (Vertex m = 0; m < n; ++m)
+        if (!reach_in[static_cast<std::size_t>(m)] && scores(m) > best_in.logit)
+          best_in = {scores(m), m, c};
+    }
+    if (!directed) {
+      link(best_out.from, best_out.to);
+      link(best_out.to, best_out.from);
+      continue;
+    }
+    const Candidate& pick =
+        best_in.from >= 0 && best_in.logit >= best_out.logit ? best_in : best_out;
+    GOFRESH_ASSERT(pick.from >= 0);
+    link(pick.from, pick.to);
+  }
+  return result;
+}
+
+/// Builds the graph memory (paper Algorithm 1): embed_states, select_nodes, nearest_nodes,
+/// build_edges, connect_components, then all-pairs hop counts and next hops by one BFS per
+/// node. `log` (optional) receives one line per stage.
+/// @throws std::invalid_argument for a bad configuration or an empty dataset.
+template <ReachabilityModel M>
+[[nodiscard]] ReachabilityGraph build_graph(
+    const M& model, const EpisodeDataset& data, const GraphBuilderConfig& config,
+    const std::function<void(const std::string&)>& log = {}) {
+  using detail::Clock;
+  using detail::seconds_since;
+  config.validate();
+  GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
+  ReachabilityGraph result;
+  result.directed = config.directed;
+  GraphBuildStats& stats = result.stats;
+  auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+
+  auto t0 = Clock::now();
+  const auto emb = embed_states(model, data);
+  stats.seconds_embed = seconds_since(t0);
+  say(cat("embedded ", data.num_states(), " states in ", stats.seconds_embed, " s"));
+
+  t0 = Clock::now();
+  auto sel = select_nodes(model, emb, config);
+  const auto n = static_cast<Vertex>(sel.states.size());
+  stats.states_scanned = sel.scanned;
+  stats.nodes_replaced = sel.replaced;
+  stats.seconds_nodes = seconds_since(t0);
+  say(cat("selected ", n, " nodes from ", sel.scanned, " states (", sel.replaced,
+          " replacements) in ", stats.seconds_nodes, " s"));
+
+  t0 = Clock::now();
+  NearestNodes nn = nearest_nodes(model, emb, sel.embeddings, config.directed);
+  stats.seconds_nearest = seconds_since(t0);
+  say(cat("nearest nodes of ", data.num_states(), " states in ", stats.seconds_nearest, " s"));
+
+  t0 = Clock::now();
+  EdgeSet edges = build_edges(data, nn, n, config);
+  stats.transitions_used = edges.transitions_used;
+  stats.seconds_edges = seconds_since(t0);
+  say(cat(edges.adjacency.num_edges(), " edges from ", edges.transitions_used, " transitions in ",
           stats.seconds_edges, " s"));
 
-  // 5. Strong connectivity.
   t0 = Clock::now();
-  {
-    const NodeQuery<M> query(model, nodes);
-    RowVector<S> scores;
-    bool first = true;
-    while (n > 1) {
-      // Undirected graphs have two-way edges, so their SCCs are the connected components.
-      const Components comps = strongly_connected_components(adjacency);
-      if (first) stats.components_before_connection = comps.count;
-      first = false;
-      if (comps.count <= 1) break;
-      std::vector<Index> size(static_cast<std::size_t>(comps.count), 0);
-      for (const Vertex l : comps.label) ++size[static_cast<std::size_t>(l)];
-      const auto smallest =
-          static_cast<Vertex>(std::min_element(size.begin(), size.end()) - size.begin());
-      std::vector<Vertex> members;
-      for (Vertex v = 0; v < n; ++v)
-        if (comps.label[static_cast<std::size_t>(v)] == smallest) members.push_back(v);
-      const std::vector<char> reach_out = reachable_from(adjacency, members.front());
-      const std::vector<char> reach_in = reachable_from(reverse, members.front());
-      struct Candidate {
-        S logit = -std::numeric_limits<S>::infinity();
-        Vertex from = -1, to = -1;
-      } best_out, best_in;
-      for (const Vertex c : members) {
-        query.logits(nodes.col(c), Direction::kOut, scores);
-        for (Vertex m = 0; m < n; ++m)
-          if (!reach_out[static_cast<std::size_t>(m)] && scores(m) > best_out.logit)
-            best_out = {scores(m), c, m};
-        if (!config.directed) continue;
-        query.logits(nodes.col(c), Direction::kIn, scores);
-        for (Vertex m = 0; m < n; ++m)
-          if (!reach_in[static_cast<std::size_t>(m)] && scores(m) > best_in.logit)
-            best_in = {scores(m), m, c};
-      }
-      if (!config.directed) {
-        adjacency.add_edge(best_out.from, best_out.to);
-        adjacency.add_edge(best_out.to, best_out.from);
-        reverse.add_edge(best_out.to, best_out.from);
-        reverse.add_edge(best_out.from, best_out.to);
-        stats.connecting_edges += 2;
-        continue;
-      }
-      const Candidate& pick =
-          best_in.from >= 0 && best_in.logit >= best_out.logit ? best_in : best_out;
-      GOFRESH_ASSERT(pick.from >= 0);
-      adjacency.add_edge(pick.from, pick.to);
-      reverse.add_edge(pick.to, pick.from);
-      ++stats.connecting_edges;
-    }
-    if (n == 1) stats.components_before_connection = 1;
-  }
-  stats.seconds_connect = detail::seconds_since(t0);
-  say(cat(stats.components_before_connection, " strongly connected components joined with ",
-          stats.connecting_edges, " edges in ", stats.seconds_connect, " s"));
+  const Connection joined = connect_components(model, sel.embeddings, edges, config.directed);
+  stats.components_before_connection = joined.components_before;
+  stats.connecting_edges = joined.edges_added;
+  stats.seconds_connect = seconds_since(t0);
+  say(cat(joined.components_before, " strongly connected components joined with ",
+          joined.edges_added, " edges in ", stats.seconds_connect, " s"));
 
-  // Freeze: nodes, CSR topology, provenance aligned with the CSR edge order.
+  // Freeze: payloads, CSR topology, provenance aligned with the CSR edge order.
   std::vector<MemoryNode> payload(static_cast<std::size_t>(n));
   for (Vertex v = 0; v < n; ++v) {
     auto& node = payload[static_cast<std::size_t>(v)];
-    node.state = node_state[static_cast<std::size_t>(v)];
+    node.state = sel.states[static_cast<std::size_t>(v)];
     node.observation = data.observation(node.state);
-    node.embedding = nodes.col(v).template cast<float>();
+    node.embedding = sel.embeddings.col(v).template cast<float>();
   }
-  CSRGraph csr(adjacency);
+  CSRGraph csr(edges.adjacency);
   EdgeProvenance& prov = result.provenance;
   prov.offsets.assign(static_cast<std::size_t>(csr.num_edges()) + 1, 0);
-  prov.transitions.reserve(records.size());
-  {
-    std::size_t r = 0;
-    std::int64_t edge = 0;
-    for (Vertex u = 0; u < n; ++u)
-      for (const Vertex v : csr.out_edges(u)) {
-        while (r < records.size() &&
-               (records[r].from < u || (records[r].from == u && records[r].to < v)))
-          ++r;
-        while (r < records.size() && records[r].from == u && records[r].to == v)
-          prov.transitions.push_back(records[r++].transition);
-        prov.offsets[static_cast<std::size_t>(++edge)] =
-            static_cast<std::int64_t>(prov.transitions.size());
-      }
-  }
-  std::vector<EdgeRecord>().swap(records);
+  prov.transitions.reserve(edges.records.size());
+  const auto& records = edges.records;
+  std::size_t r = 0;
+  std::int64_t edge = 0;
+  for (Vertex u = 0; u < n; ++u)
+    for (const Vertex v : csr.out_edges(u)) {
+      while (r < records.size() &&
+             (records[r].from < u || (records[r].from == u && records[r].to < v)))
+        ++r;
+      while (r < records.size() && records[r].from == u && records[r].to == v)
+        prov.transitions.push_back(records[r++].transition);
+      prov.offsets[static_cast<std::size_t>(++edge)] =
+          static_cast<std::int64_t>(prov.transitions.size());
+    }
+  edges = EdgeSet{};
   result.graph = Graph<MemoryNode, CSRGraph>(std::move(payload), std::move(csr));
+  result.nn_out = std::move(nn.out);
+  result.nn_in = std::move(nn.in);
 
-  // 6. All-pairs shortest paths.
   t0 = Clock::now();
   result.paths = ShortestPaths<ReachabilityGraph::Hop>(result.graph.topology());
-  stats.seconds_paths = detail::seconds_since(t0);
+  stats.seconds_paths = seconds_since(t0);
   say(cat("all-pairs shortest paths over ", n, " nodes in ", stats.seconds_paths, " s"));
   return result;
 }

@@ -1,0 +1,64 @@
+// NN_out / NN_in assignment of every state: the fast path (folded BatchNorm, split first
+// comparator layer precomputed per node, fused add-ReLU-FMA kernel) against the plain path
+// (the folded comparator run on the concatenated pair for every state-node pair), in the same
+// binary. Counters are state-node pairs per second over both directions; their ratio is the
+// speed-up.
+#include <benchmark/benchmark.h>
+
+#include "graph_fixtures.hpp"
+
+namespace {
+
+using gofresh::Index;
+using gofresh::Matrix;
+
+void BM_NearestFast(benchmark::State& state) {
+  gofresh::set_num_threads(2);
+  const auto& model = gofresh::bench::maze_rnet();
+  const auto& emb = gofresh::bench::umaze_embeddings(state.range(0));
+  const Matrix<float> nodes = gofresh::bench::spread_nodes(emb, state.range(1));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gofresh::nearest_nodes(model, emb, nodes).out.data());
+  state.counters["pairs/s"] =
+      benchmark::Counter(2.0 * static_cast<double>(state.iterations() * emb.cols() * nodes.cols()),
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_NearestFast)
+    ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {100, 1000, 10000}})
+    ->ArgNames({"states", "nodes"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The naive concatenated-MLP path, parallel over states like the fast one.
+void BM_NearestPlain(benchmark::State& state) {
+  gofresh::set_num_threads(2);
+  const auto& model = gofresh::bench::maze_rnet();
+  const auto& emb = gofresh::bench::umaze_embeddings(state.range(0));
+  const Matrix<float> nodes = gofresh::bench::spread_nodes(emb, state.range(1));
+  std::vector<gofresh::Vertex> out(static_cast<std::size_t>(emb.cols())), in(out.size());
+  for (auto _ : state) {
+    gofresh::parallel_for_chunks(emb.cols(), 256, [&](Index, Index b, Index e) {
+      for (Index s = b; s < e; ++s) {
+        const Matrix<float> rep = emb.col(s).replicate(1, nodes.cols());
+        Index k;
+        model.logits_concatenated(rep, nodes).maxCoeff(&k);
+        out[static_cast<std::size_t>(s)] = static_cast<gofresh::Vertex>(k);
+        model.logits_concatenated(nodes, rep).maxCoeff(&k);
+        in[static_cast<std::size_t>(s)] = static_cast<gofresh::Vertex>(k);
+      }
+    });
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["pairs/s"] =
+      benchmark::Counter(2.0 * static_cast<double>(state.iterations() * emb.cols() * nodes.cols()),
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_NearestPlain)
+    ->ArgsProduct({{10000, 100000}, {100, 1000}})
+    ->ArgNames({"states", "nodes"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
