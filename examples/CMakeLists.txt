@@ -11,6 +11,7 @@ gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
+gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
 
 if(GOFRESH_BUILD_TESTS)
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
@@ -21,6 +22,14 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
     PASS_REGULAR_EXPRESSION "\"episodes\": 20")
+  add_test(NAME example_custom_reachability_model
+    COMMAND custom_reachability_model --episodes 50 --length 200)
+  set_tests_properties(example_custom_reachability_model PROPERTIES
+    PASS_REGULAR_EXPRESSION "hops from the start to room 4")
+  add_test(NAME example_umaze_tiny_graph
+    COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph)
+  set_tests_properties(example_umaze_tiny_graph PROPERTIES
+    PASS_REGULAR_EXPRESSION "graph of [0-9]+ nodes")
   add_test(NAME example_umaze_tiny
     COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
   set_tests_properties(example_umaze_tiny PROPERTIES FIXTURES_SETUP umaze_tiny)
