@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     std::uint64_t seed = 0;
     int threads = gofresh::num_threads();
     std::string out = "out/umaze";
-    std::string stop_after = "rnet";
+    std::string stop_after = "graph";
     app.add_option("--preset", preset_name, "budget")
         ->check(CLI::IsMember({"tiny", "small", "paper"}));
     app.add_option("--data", data_dir, "load this dataset instead of generating one");

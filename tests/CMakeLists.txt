@@ -39,6 +39,9 @@ gofresh_add_test(graph_test
   graph/paths_test.cpp
   graph/builder_test.cpp)
 
+gofresh_add_test(relabel_test
+  relabel/relabel_test.cpp)
+
 gofresh_add_test(envs_test
   envs/point_umaze_test.cpp)
 

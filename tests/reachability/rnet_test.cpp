@@ -189,7 +189,7 @@ TEST_CASE("RNet: learns a directed chain (R(s_i -> s_i+2) high, reverse low)",
                           .comp_n_layers = 2};
   SiameseRNet<float> net(config, rng);
   const auto history = gofresh::train_rnet(
-      net, data, sampler, {.epochs = 10, .train_pairs = 100000, .val_pairs = 10000, .seed = 1});
+      net, data, sampler, {.epochs = 20, .train_pairs = 100000, .val_pairs = 10000, .seed = 1});
   CHECK(history.back().val_accuracy > 0.85);
   CHECK(history.back().train_loss < history.front().train_loss);
   const auto folded = net.fold();

@@ -1,0 +1,105 @@
+/// @file
+/// Actionable Models (Chebotar et al., 2021) as reimplemented in the GO-FRESH paper (appendix
+/// Algorithm 4): hindsight relabeling with goal chaining from the current critic and negative
+/// actions from the current policy.
+#pragma once
+
+#include <vector>
+
+#include "gofresh/relabel/hindsight.hpp"
+
+namespace gofresh {
+
+/// Negative actions from the current policy: after the buffer is written, every negative slot
+/// gets `policy(obs, goal, actions)` for its state and goal, in batches. `Policy` is any
+/// callable void(const Matrix<float>& obs, const Matrix<float>& goal, Matrix<float>& actions)
+/// (`obs_dim x n`, `obs_dim x n`, output `act_dim x n`).
+///
+/// The reference's version of this step writes into a copy of the buffer and has no effect
+/// (its section 6, bug 1), so its AM runs with uniform negatives; this is the paper's method.
+template <class Policy>
+struct PolicyNegativeActions {
+  Policy policy;
+
+  void finish(ReplayBuffer& buffer) {
+    const auto& data = buffer.dataset();
+    std::vector<Index> slots;
+    for (Index i = 0; i < buffer.capacity(); ++i)
+      if (buffer.slot(i).kind == SlotKind::kNegativeAction) slots.push_back(i);
+    constexpr std::size_t kBatch = 4096;
+    Matrix<float> obs, goal, actions;
+    for (std::size_t b = 0; b < slots.size(); b += kBatch) {
+      const auto n = static_cast<Index>(std::min(kBatch, slots.size() - b));
+      obs.resize(data.obs_dim(), n);
+      goal.resize(data.obs_dim(), n);
+      for (Index k = 0; k < n; ++k) {
+        const Slot& s = buffer.slot(slots[b + static_cast<std::size_t>(k)]);
+        obs.col(k) = data.observation(s.state);
+        goal.col(k) = data.observation(s.goal);
+      }
+      policy(obs, goal, actions);
+      GOFRESH_EXPECTS(actions.rows() == data.act_dim() && actions.cols() == n,
+                      cat("PolicyNegativeActions: the policy returned ", actions.rows(), " x ",
+                          actions.cols(), " actions for ", n, " states"));
+      for (Index k = 0; k < n; ++k) {
+        auto a = buffer.action(slots[b + static_cast<std::size_t>(k)]);
+        for (Index j = 0; j < data.act_dim(); ++j) a[static_cast<std::size_t>(j)] = actions(j, k);
+      }
+    }
+  }
+};
+
+/// Goal chaining from the current critic: every random-goal slot's reward becomes
+/// `critic(obs, action, goal, q)` at its own state and dataset action, a target lagged by one
+/// epoch. `Critic` is any callable void(const Matrix<float>& obs, const Matrix<float>& action,
+/// const Matrix<float>& goal, RowVector<float>& q). The value is used as is: the reference also
+/// multiplies it by the reward scale (its section 6, bug 2), which is not the method.
+template <class Critic>
+struct CriticGoalChaining {
+  Critic critic;
+
+  void finish(ReplayBuffer& buffer) {
+    const auto& data = buffer.dataset();
+    std::vector<Index> slots;
+    for (Index i = 0; i < buffer.capacity(); ++i)
+      if (buffer.slot(i).kind == SlotKind::kRandomGoal) slots.push_back(i);
+    constexpr std::size_t kBatch = 4096;
+    Matrix<float> obs, act, goal;
+    RowVector<float> q;
+    for (std::size_t b = 0; b < slots.size(); b += kBatch) {
+      const auto n = static_cast<Index>(std::min(kBatch, slots.size() - b));
+      obs.resize(data.obs_dim(), n);
+      goal.resize(data.obs_dim(), n);
+      act.resize(data.act_dim(), n);
+      for (Index k = 0; k < n; ++k) {
+        const Index i = slots[b + static_cast<std::size_t>(k)];
+        const Slot& s = buffer.slot(i);
+        obs.col(k) = data.observation(s.state);
+        goal.col(k) = data.observation(s.goal);
+        const auto a = buffer.action(i);
+        for (Index j = 0; j < data.act_dim(); ++j) act(j, k) = a[static_cast<std::size_t>(j)];
+      }
+      critic(obs, act, goal, q);
+      GOFRESH_EXPECTS(q.size() == n, cat("CriticGoalChaining: the critic returned ", q.size(),
+                                         " values for ", n, " transitions"));
+      for (Index k = 0; k < n; ++k)
+        buffer.slot(slots[b + static_cast<std::size_t>(k)]).reward = q(k);
+    }
+  }
+};
+
+/// Actionable Models: policy negatives and critic goal chaining.
+template <class Critic, class Policy>
+using ActionableModelsRelabeler =
+    HindsightRelabeler<PolicyNegativeActions<Policy>, CriticGoalChaining<Critic>>;
+
+/// Builds an Actionable Models relabeler from the two callables.
+template <class Critic, class Policy>
+[[nodiscard]] ActionableModelsRelabeler<Critic, Policy> make_actionable_models(
+    const EpisodeDataset& data, HindsightConfig config, Critic critic, Policy policy) {
+  return ActionableModelsRelabeler<Critic, Policy>(data, config,
+                                                   PolicyNegativeActions<Policy>{std::move(policy)},
+                                                   CriticGoalChaining<Critic>{std::move(critic)});
+}
+
+}  // namespace gofresh

@@ -1,0 +1,330 @@
+#include <catch2/catch.hpp>
+
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/graph/builder.hpp>
+#include <gofresh/relabel/actionable_models.hpp>
+#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/hindsight.hpp>
+#include <gofresh/relabel/oracle.hpp>
+
+#include <map>
+
+using gofresh::EpisodeDataset;
+using gofresh::Index;
+using gofresh::Matrix;
+using gofresh::ReplayBuffer;
+using gofresh::RowVector;
+using gofresh::Slot;
+using gofresh::SlotKind;
+using gofresh::Vertex;
+
+namespace {
+
+// Reachable within a radius on raw 2-D states (symmetric: NN_in equals NN_out).
+struct RadiusModel {
+  using scalar_type = float;
+  float radius = 1.0f;
+  Matrix<float> embed(const Matrix<float>& obs) const { return obs; }
+  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
+    return RowVector<float>(radius - (to - from).colwise().norm().array());
+  }
+};
+
+EpisodeDataset random_walks(Index episodes, Index length, std::uint64_t seed) {
+  EpisodeDataset d(2, 2);
+  gofresh::Rng rng(seed);
+  for (Index e = 0; e < episodes; ++e) {
+    Matrix<float> obs(2, length + 1), act(2, length);
+    obs.col(0) << gofresh::uniform(rng, 0.f, 8.f), gofresh::uniform(rng, 0.f, 8.f);
+    for (Index t = 0; t < length; ++t) {
+      act.col(t) << gofresh::uniform(rng, -0.4f, 0.4f), gofresh::uniform(rng, -0.4f, 0.4f);
+      obs.col(t + 1) = obs.col(t) + act.col(t);
+    }
+    d.add_episode(obs, act);
+  }
+  return d;
+}
+
+struct Fixture {
+  RadiusModel model;
+  EpisodeDataset data = random_walks(60, 80, 1);
+  gofresh::ReachabilityGraph graph = gofresh::build_graph(model, data, {.capacity = 1000});
+  Matrix<float> emb = gofresh::embed_states(model, data);
+};
+
+double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+}  // namespace
+
+TEST_CASE("GO-FRESH: main rewards follow the formula and are maximal at g = s'",
+          "[relabel][gofresh]") {
+  Fixture f;
+  REQUIRE(f.graph.nn_in == f.graph.nn_out);  // symmetric model
+  gofresh::GoFreshRelabeler relabeler(f.data, f.graph, f.model, f.emb,
+                                      {.reward_scale = 0.1, .rnet_weight = 1.0});
+  ReplayBuffer buffer(f.data, 20000);
+  gofresh::Rng rng(2);
+  gofresh::fill(relabeler, buffer, rng);
+  Index mains = 0;
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    REQUIRE(!s.done);  // GO-FRESH has no terminal states
+    if (s.kind != SlotKind::kMain) continue;
+    ++mains;
+    const double hops = f.graph.graph_distance(s.next_state, s.goal);
+    const double rho =
+        f.model.logits(f.data.observation(s.next_state), f.data.observation(s.goal))(0);
+    REQUIRE(s.reward == Approx(0.1 * (-hops + sigmoid(rho) - 1.0)).margin(1e-6));
+    // With g = s' the graph term is 0 and the RNet term is at its largest.
+    const double best = 0.1 * (sigmoid(f.model.radius) - 1.0);
+    REQUIRE(static_cast<double>(s.reward) <= best + 1e-6);
+  }
+  CHECK(mains > 500);
+}
+
+TEST_CASE("GO-FRESH: sub-goals follow the path, edge transitions are real", "[relabel][gofresh]") {
+  Fixture f;
+  gofresh::GoFreshRelabeler relabeler(f.data, f.graph, f.model, f.emb, {});
+  ReplayBuffer buffer(f.data, 30000);
+  gofresh::Rng rng(3);
+  gofresh::fill(relabeler, buffer, rng);
+  const auto& csr = f.graph.graph.topology();
+  Index checked = 0;
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& main = buffer.slot(i);
+    if (main.kind != SlotKind::kMain) continue;
+    const Vertex from = f.graph.nn_out[static_cast<std::size_t>(main.next_state)];
+    const Vertex to = f.graph.nn_in[static_cast<std::size_t>(main.goal)];
+    const auto path = f.graph.paths.path(from, to);
+    std::vector<std::int64_t> edge_slots;
+    Index subgoals = 0;
+    Index j = i + 1;
+    for (; j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kSubgoal; ++j) {
+      const Slot& sub = buffer.slot(j);
+      REQUIRE(sub.state == main.state);
+      REQUIRE(sub.goal == f.graph.graph.node(path[static_cast<std::size_t>(subgoals)]).state);
+      ++subgoals;
+    }
+    for (; j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kEdge; ++j)
+      edge_slots.push_back(j);
+    const bool complete = j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kMain &&
+                          (j % gofresh::kFillRange) != 0;
+    if (!complete) continue;  // cut short at the end of a fill range
+    ++checked;
+    REQUIRE(subgoals == static_cast<Index>(path.size()));
+    REQUIRE(subgoals == f.graph.paths.hops(from, to) + 1);
+    // One edge slot per path edge with transitions behind it, in path order.
+    std::size_t k = 0;
+    for (std::size_t p = 0; p + 1 < path.size(); ++p) {
+      const auto behind = f.graph.provenance.of(csr.edge_index(path[p], path[p + 1]));
+      if (behind.empty()) continue;
+      REQUIRE(k < edge_slots.size());
+      const Slot& e = buffer.slot(edge_slots[k++]);
+      REQUIRE(e.next_state == e.state + 1);
+      REQUIRE(f.data.episode_of_state(e.state) == f.data.episode_of_state(e.next_state));
+      const auto t = e.state - f.data.episode_of_state(e.state);
+      REQUIRE(std::find(behind.begin(), behind.end(), t) != behind.end());
+      REQUIRE(e.goal == main.goal);
+      const auto a = buffer.action(edge_slots[k - 1]);
+      REQUIRE(a[0] == f.data.action(t)(0));
+    }
+    REQUIRE(k == edge_slots.size());
+  }
+  CHECK(checked > 100);
+}
+
+TEST_CASE("GO-FRESH: rewards decrease with graph distance", "[relabel][gofresh]") {
+  Fixture f;
+  gofresh::GoFreshRelabeler relabeler(f.data, f.graph, f.model, f.emb,
+                                      {.subgoals = false, .edges = false});
+  ReplayBuffer buffer(f.data, 20000);
+  gofresh::Rng rng(4);
+  gofresh::fill(relabeler, buffer, rng);
+  std::map<int, std::pair<double, int>> by_hops;
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    auto& [sum, n] = by_hops[static_cast<int>(f.graph.graph_distance(s.next_state, s.goal))];
+    sum += static_cast<double>(s.reward);
+    ++n;
+  }
+  REQUIRE(by_hops.size() > 4);
+  double previous = 1e9;
+  for (const auto& [hops, acc] : by_hops) {
+    const double mean = acc.first / acc.second;
+    INFO("hops " << hops);
+    CHECK(mean < previous);
+    previous = mean;
+  }
+  // Ablations: graph only is exactly -c * hops; RNet only has no graph term.
+  gofresh::GoFreshRelabeler graph_only(
+      f.data, f.graph, f.model, f.emb,
+      {.reward = gofresh::GoFreshReward::kGraphOnly, .reward_scale = 0.5});
+  gofresh::fill(graph_only, buffer, rng);
+  for (Index i = 0; i < buffer.capacity(); i += 17) {
+    const Slot& s = buffer.slot(i);
+    if (s.kind != SlotKind::kMain) continue;
+    REQUIRE(s.reward == Approx(-0.5 * f.graph.graph_distance(s.next_state, s.goal)));
+  }
+  gofresh::GoFreshRelabeler rnet_only(f.data, f.graph, f.model, f.emb,
+                                      {.reward = gofresh::GoFreshReward::kRNetOnly});
+  gofresh::fill(rnet_only, buffer, rng);
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    REQUIRE(buffer.slot(i).kind == SlotKind::kMain);  // no augmentation without a graph
+    REQUIRE(buffer.slot(i).reward <= 0.f);
+    REQUIRE(buffer.slot(i).reward > -0.1f);
+  }
+}
+
+TEST_CASE("relabelers: a fill does not depend on the thread count", "[relabel]") {
+  Fixture f;
+  gofresh::GoFreshRelabeler relabeler(f.data, f.graph, f.model, f.emb, {});
+  ReplayBuffer one(f.data, 150000), two(f.data, 150000);
+  gofresh::set_num_threads(1);
+  gofresh::Rng a(5);
+  gofresh::fill(relabeler, one, a);
+  gofresh::set_num_threads(2);
+  gofresh::Rng b(5);
+  gofresh::fill(relabeler, two, b);
+  for (Index i = 0; i < one.capacity(); ++i) {
+    REQUIRE(one.slot(i).state == two.slot(i).state);
+    REQUIRE(one.slot(i).goal == two.slot(i).goal);
+    REQUIRE(one.slot(i).reward == two.slot(i).reward);
+  }
+}
+
+TEST_CASE("HER: one reward-1 transition per cut, prefixes toward the cut and the random goal",
+          "[relabel][her]") {
+  const auto data = random_walks(20, 30, 6);
+  gofresh::HERRelabeler her(data, {.reward_scale = 1.0});
+  ReplayBuffer buffer(data, 5000);
+  gofresh::Rng rng(7);
+  gofresh::fill(her, buffer, rng);
+  Index cuts = 0;
+  for (Index i = 0; i + 1 < buffer.capacity(); ++i) {
+    const Slot& r = buffer.slot(i);
+    if (r.kind != SlotKind::kRandomGoal) continue;
+    ++cuts;
+    REQUIRE(r.reward == 0.f);
+    REQUIRE(r.done);
+    const Slot& h = buffer.slot(i + 1);
+    REQUIRE(h.kind == SlotKind::kHindsight);
+    REQUIRE(h.state == r.state);
+    REQUIRE(h.goal == h.next_state);
+    REQUIRE(h.reward == 1.f);
+    REQUIRE(h.done);
+    const Index cut_step = r.state - data.episode_state_begin(data.episode_of_state(r.state));
+    Index j = i + 2;
+    Index prefix = 0;
+    for (; j < buffer.capacity() && (buffer.slot(j).kind == SlotKind::kPrefixToCut ||
+                                     buffer.slot(j).kind == SlotKind::kPrefixToRandom);
+         ++j, ++prefix) {
+      const Slot& p = buffer.slot(j);
+      REQUIRE(p.reward == 0.f);
+      REQUIRE(!p.done);
+      REQUIRE(p.goal == (p.kind == SlotKind::kPrefixToCut ? r.next_state : r.goal));
+      REQUIRE(data.episode_of_state(p.state) == data.episode_of_state(r.state));
+    }
+    if (j < buffer.capacity() && j % gofresh::kFillRange != 0) REQUIRE(prefix == 2 * cut_step);
+  }
+  Index ones = 0;
+  for (Index i = 0; i < buffer.capacity(); ++i) ones += buffer.slot(i).reward == 1.f ? 1 : 0;
+  CHECK(ones == cuts);  // exactly one reward-1 slot per cut
+  CHECK(cuts > 50);
+}
+
+TEST_CASE("HERu: a uniform negative after every slot", "[relabel][her]") {
+  const auto data = random_walks(20, 30, 8);
+  gofresh::HERURelabeler heru(data, {}, {.low = -1.f, .high = 1.f});
+  ReplayBuffer buffer(data, 4000);
+  gofresh::Rng rng(9);
+  gofresh::fill(heru, buffer, rng);
+  for (Index i = 0; i + 1 < buffer.capacity(); i += 2) {
+    const Slot& s = buffer.slot(i);
+    const Slot& n = buffer.slot(i + 1);
+    REQUIRE(s.kind != SlotKind::kNegativeAction);
+    REQUIRE(n.kind == SlotKind::kNegativeAction);
+    REQUIRE(n.state == s.state);
+    REQUIRE(n.goal == s.goal);
+    REQUIRE(n.reward == 0.f);
+    REQUIRE(n.done);
+    for (const float a : buffer.action(i + 1)) {
+      REQUIRE(a >= -1.f);
+      REQUIRE(a < 1.f);
+    }
+  }
+}
+
+TEST_CASE("Actionable Models: chained critic values and policy negatives", "[relabel][am]") {
+  const auto data = random_walks(20, 30, 10);
+  auto critic = [](const Matrix<float>& obs, const Matrix<float>& act, const Matrix<float>& goal,
+                   RowVector<float>& q) { q = obs.row(0) + 10.f * act.row(1) - goal.row(1); };
+  auto policy = [](const Matrix<float>& obs, const Matrix<float>& goal, Matrix<float>& act) {
+    act.resize(2, obs.cols());
+    act.row(0) = obs.row(0) * 0.01f;
+    act.row(1) = goal.row(1) * 0.01f;
+  };
+  auto am = gofresh::make_actionable_models(data, {}, critic, policy);
+  ReplayBuffer buffer(data, 4000);
+  gofresh::Rng rng(11);
+  gofresh::fill(am, buffer, rng);
+  Index chained = 0, negatives = 0;
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    const auto a = buffer.action(i);
+    const auto obs = data.observation(s.state);
+    const auto goal = data.observation(s.goal);
+    if (s.kind == SlotKind::kRandomGoal) {
+      ++chained;
+      REQUIRE(s.reward == Approx(obs(0) + 10.f * a[1] - goal(1)));
+      REQUIRE(s.done);
+    }
+    if (s.kind == SlotKind::kNegativeAction) {
+      ++negatives;
+      REQUIRE(a[0] == Approx(obs(0) * 0.01f));
+      REQUIRE(a[1] == Approx(goal(1) * 0.01f));
+      REQUIRE(s.reward == 0.f);
+    }
+  }
+  CHECK(chained > 10);
+  CHECK(negatives > buffer.capacity() / 2 - 2);
+}
+
+TEST_CASE("Oracle relabeler: dense and sparse rewards", "[relabel]") {
+  const auto data = random_walks(10, 20, 12);
+  auto distance = [](const auto& a, const auto& b) { return static_cast<double>((a - b).norm()); };
+  gofresh::OracleRelabeler dense(data, distance, gofresh::OracleReward::kDense, 0.5);
+  gofresh::OracleRelabeler sparse(data, distance, gofresh::OracleReward::kSparse, 0.5);
+  ReplayBuffer buffer(data, 500);
+  gofresh::Rng rng(13);
+  gofresh::fill(dense, buffer, rng);
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    REQUIRE(s.reward ==
+            Approx(-distance(data.observation(s.next_state), data.observation(s.goal))));
+  }
+  gofresh::fill(sparse, buffer, rng);
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    const double d = distance(data.observation(s.next_state), data.observation(s.goal));
+    REQUIRE(s.reward == (d < 0.5 ? 0.f : -1.f));
+  }
+}
+
+TEST_CASE("ReplayBuffer: minibatches gather the slots' observations", "[relabel][buffer]") {
+  const auto data = random_walks(5, 10, 14);
+  gofresh::HERRelabeler her(data, {});
+  ReplayBuffer buffer(data, 300);
+  gofresh::Rng rng(15);
+  gofresh::fill(her, buffer, rng);
+  gofresh::TransitionBatch<float> batch;
+  buffer.sample(rng, 64, batch);
+  CHECK(batch.obs.cols() == 64);
+  CHECK(batch.action.rows() == 2);
+  std::vector<Index> idx{0, 1};
+  buffer.gather(std::span<const Index>(idx), batch);
+  CHECK(batch.obs.col(0) == data.observation(buffer.slot(0).state));
+  CHECK(batch.goal.col(1) == data.observation(buffer.slot(1).goal));
+  CHECK(batch.not_done(0) == 0.f);  // the random-goal slot is terminal
+  CHECK(batch.reward(1) == 1.f);
+  CHECK_THROWS_AS(ReplayBuffer(data, 0), std::invalid_argument);
+}
