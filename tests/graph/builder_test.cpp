@@ -7,6 +7,7 @@
 #include <gofresh/reachability/trainer.hpp>
 
 #include "support/temp_dir.hpp"
+#include "support/toy_data.hpp"
 
 using gofresh::Direction;
 using gofresh::EpisodeDataset;
@@ -17,35 +18,12 @@ using gofresh::Vertex;
 
 namespace {
 
-// A user model on raw 2-D states: b is reachable from a when it lies within `radius` of
-// a + drift (directed when drift != 0). Logit = radius - distance.
-struct DriftModel {
-  using scalar_type = float;
-  float radius = 1.0f;
-  float drift = 0.3f;
-  Matrix<float> embed(const Matrix<float>& obs) const { return obs; }
-  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
-    Matrix<float> d = to - from;
-    d.row(0).array() -= drift;
-    return RowVector<float>(radius - d.colwise().norm().array());
-  }
-};
-static_assert(gofresh::ReachabilityModel<DriftModel>);
+using gofresh::test::random_walks;
 
-EpisodeDataset random_walks(Index episodes, Index length, std::uint64_t seed) {
-  EpisodeDataset d(2, 2);
-  gofresh::Rng rng(seed);
-  for (Index e = 0; e < episodes; ++e) {
-    Matrix<float> obs(2, length + 1), act(2, length);
-    obs.col(0) << gofresh::uniform(rng, 0.f, 10.f), gofresh::uniform(rng, 0.f, 3.f);
-    for (Index t = 0; t < length; ++t) {
-      act.col(t) << gofresh::uniform(rng, -0.2f, 0.6f), gofresh::uniform(rng, -0.3f, 0.3f);
-      obs.col(t + 1) = obs.col(t) + act.col(t);
-    }
-    d.add_episode(obs, act);
-  }
-  return d;
-}
+// A directed user model: reachable within 1 of a + (0.3, 0).
+struct DriftModel : gofresh::test::DriftModel {
+  DriftModel() : gofresh::test::DriftModel{.radius = 1.0f, .drift = 0.3f} {}
+};
 
 // The sequential scan of the definition, for comparison.
 std::vector<Index> sequential_nodes(const DriftModel& m, const EpisodeDataset& d,
@@ -237,7 +215,7 @@ gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs,
 }  // namespace
 
 TEST_CASE("build_graph on the U-maze with a trained RNet: coverage and room order",
-          "[graph][builder][umaze]") {
+          "[graph][builder][umaze][learning]") {
   using gofresh::envs::UMaze;
   const auto data =
       gofresh::envs::generate_umaze_dataset({.episodes = 300, .length = 500, .seed = 1});

@@ -9,6 +9,8 @@
 
 #include <map>
 
+#include "support/toy_data.hpp"
+
 using gofresh::EpisodeDataset;
 using gofresh::Index;
 using gofresh::Matrix;
@@ -20,29 +22,18 @@ using gofresh::Vertex;
 
 namespace {
 
-// Reachable within a radius on raw 2-D states (symmetric: NN_in equals NN_out).
-struct RadiusModel {
-  using scalar_type = float;
-  float radius = 1.0f;
-  Matrix<float> embed(const Matrix<float>& obs) const { return obs; }
-  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
-    return RowVector<float>(radius - (to - from).colwise().norm().array());
-  }
-};
+using RadiusModel = gofresh::test::DriftModel;  // drift 0: symmetric, NN_in equals NN_out
 
 EpisodeDataset random_walks(Index episodes, Index length, std::uint64_t seed) {
-  EpisodeDataset d(2, 2);
-  gofresh::Rng rng(seed);
-  for (Index e = 0; e < episodes; ++e) {
-    Matrix<float> obs(2, length + 1), act(2, length);
-    obs.col(0) << gofresh::uniform(rng, 0.f, 8.f), gofresh::uniform(rng, 0.f, 8.f);
-    for (Index t = 0; t < length; ++t) {
-      act.col(t) << gofresh::uniform(rng, -0.4f, 0.4f), gofresh::uniform(rng, -0.4f, 0.4f);
-      obs.col(t + 1) = obs.col(t) + act.col(t);
-    }
-    d.add_episode(obs, act);
-  }
-  return d;
+  return gofresh::test::random_walks(episodes, length, seed,
+                                     {.start_x_lo = 0,
+                                      .start_x_hi = 8,
+                                      .start_y_lo = 0,
+                                      .start_y_hi = 8,
+                                      .step_x_lo = -0.4f,
+                                      .step_x_hi = 0.4f,
+                                      .step_y_lo = -0.4f,
+                                      .step_y_hi = 0.4f});
 }
 
 struct Fixture {

@@ -116,15 +116,16 @@ class PairSampler {
     return pair;
   }
 
-  /// `count` pairs drawn in parallel: the k-th chunk of 4096 pairs uses its own stream derived
-  /// from `rng`, so the result depends on `rng` and `count` only, not on the thread count.
-  /// Advances `rng` once.
-  [[nodiscard]] std::vector<StatePair> sample_many(Rng& rng, Index count, Split split) const {
+  /// `count` pairs drawn in parallel: each run of `chunk` pairs (a training batch, say) uses
+  /// its own stream derived from `rng`, so the result depends on `rng`, `count` and `chunk`
+  /// only, not on the thread count. Advances `rng` once.
+  [[nodiscard]] std::vector<StatePair> sample_many(Rng& rng, Index count, Split split,
+                                                   Index chunk = 512) const {
+    GOFRESH_EXPECTS(chunk >= 1, cat("PairSampler::sample_many: chunk must be >= 1, got ", chunk));
     const Rng base = rng.split(0x5eed);
     (void)rng();
     std::vector<StatePair> pairs(static_cast<std::size_t>(count));
-    constexpr Index kChunk = 4096;
-    parallel_for_chunks(count, kChunk, [&](Index c, Index begin, Index end) {
+    parallel_for_chunks(count, chunk, [&](Index c, Index begin, Index end) {
       Rng local = base.split(static_cast<std::uint64_t>(c));
       for (Index k = begin; k < end; ++k) pairs[static_cast<std::size_t>(k)] = sample(local, split);
     });

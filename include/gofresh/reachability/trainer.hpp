@@ -110,7 +110,9 @@ std::vector<RNetEpoch> train_rnet(SiameseRNet<S>& net, const EpisodeDataset& dat
     RNetEpoch m;
     m.epoch = epoch;
     net.set_training(true);
-    const auto pairs = sampler.sample_many(rng, config.train_pairs, Split::kTrain);
+    // One random stream per training batch.
+    const auto pairs =
+        sampler.sample_many(rng, config.train_pairs, Split::kTrain, config.batch_size);
     const Index batches = config.train_pairs / config.batch_size;  // drop the ragged tail
     double loss_sum = 0;
     for (Index b = 0; b < batches; ++b) {
@@ -124,7 +126,8 @@ std::vector<RNetEpoch> train_rnet(SiameseRNet<S>& net, const EpisodeDataset& dat
     m.train_loss = loss_sum / static_cast<double>(batches);
     net.set_training(false);
     if (config.val_pairs > 0 && sampler.validation_episodes() > 0) {
-      const auto val = sampler.sample_many(rng, config.val_pairs, Split::kValidation);
+      const auto val =
+          sampler.sample_many(rng, config.val_pairs, Split::kValidation, config.batch_size);
       double val_loss = 0;
       Index correct = 0;
       for (Index b0 = 0; b0 < config.val_pairs; b0 += config.batch_size) {

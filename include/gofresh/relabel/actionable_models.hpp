@@ -4,11 +4,41 @@
 /// actions from the current policy.
 #pragma once
 
+#include <algorithm>
+#include <span>
 #include <vector>
 
 #include "gofresh/relabel/hindsight.hpp"
 
 namespace gofresh {
+
+namespace detail {
+
+// Calls body(slots, obs, goal) for the slots of `kind` in batches of up to 4096, in slot order,
+// with their states' and goals' observations gathered (obs_dim x n each).
+template <class Body>
+void for_each_slot_batch(const ReplayBuffer& buffer, SlotKind kind, Body&& body) {
+  const auto& data = buffer.dataset();
+  std::vector<Index> slots;
+  for (Index i = 0; i < buffer.capacity(); ++i)
+    if (buffer.slot(i).kind == kind) slots.push_back(i);
+  constexpr std::size_t kBatch = 4096;
+  Matrix<float> obs, goal;
+  for (std::size_t b = 0; b < slots.size(); b += kBatch) {
+    const std::span<const Index> batch(slots.data() + b, std::min(kBatch, slots.size() - b));
+    const auto n = static_cast<Index>(batch.size());
+    obs.resize(data.obs_dim(), n);
+    goal.resize(data.obs_dim(), n);
+    for (Index k = 0; k < n; ++k) {
+      const Slot& s = buffer.slot(batch[static_cast<std::size_t>(k)]);
+      obs.col(k) = data.observation(s.state);
+      goal.col(k) = data.observation(s.goal);
+    }
+    body(batch, obs, goal);
+  }
+}
+
+}  // namespace detail
 
 /// Negative actions from the current policy: after the buffer is written, every negative slot
 /// gets `policy(obs, goal, actions)` for its state and goal, in batches. `Policy` is any
@@ -22,30 +52,21 @@ struct PolicyNegativeActions {
   Policy policy;
 
   void finish(ReplayBuffer& buffer) {
-    const auto& data = buffer.dataset();
-    std::vector<Index> slots;
-    for (Index i = 0; i < buffer.capacity(); ++i)
-      if (buffer.slot(i).kind == SlotKind::kNegativeAction) slots.push_back(i);
-    constexpr std::size_t kBatch = 4096;
-    Matrix<float> obs, goal, actions;
-    for (std::size_t b = 0; b < slots.size(); b += kBatch) {
-      const auto n = static_cast<Index>(std::min(kBatch, slots.size() - b));
-      obs.resize(data.obs_dim(), n);
-      goal.resize(data.obs_dim(), n);
-      for (Index k = 0; k < n; ++k) {
-        const Slot& s = buffer.slot(slots[b + static_cast<std::size_t>(k)]);
-        obs.col(k) = data.observation(s.state);
-        goal.col(k) = data.observation(s.goal);
-      }
-      policy(obs, goal, actions);
-      GOFRESH_EXPECTS(actions.rows() == data.act_dim() && actions.cols() == n,
-                      cat("PolicyNegativeActions: the policy returned ", actions.rows(), " x ",
-                          actions.cols(), " actions for ", n, " states"));
-      for (Index k = 0; k < n; ++k) {
-        auto a = buffer.action(slots[b + static_cast<std::size_t>(k)]);
-        for (Index j = 0; j < data.act_dim(); ++j) a[static_cast<std::size_t>(j)] = actions(j, k);
-      }
-    }
+    const Index act_dim = buffer.act_dim();
+    Matrix<float> actions;
+    detail::for_each_slot_batch(
+        buffer, SlotKind::kNegativeAction,
+        [&](std::span<const Index> slots, const Matrix<float>& obs, const Matrix<float>& goal) {
+          const auto n = static_cast<Index>(slots.size());
+          policy(obs, goal, actions);
+          GOFRESH_EXPECTS(actions.rows() == act_dim && actions.cols() == n,
+                          cat("PolicyNegativeActions: the policy returned ", actions.rows(), " x ",
+                              actions.cols(), " actions for ", n, " states"));
+          for (Index k = 0; k < n; ++k) {
+            auto a = buffer.action(slots[static_cast<std::size_t>(k)]);
+            for (Index j = 0; j < act_dim; ++j) a[static_cast<std::size_t>(j)] = actions(j, k);
+          }
+        });
   }
 };
 
@@ -59,32 +80,24 @@ struct CriticGoalChaining {
   Critic critic;
 
   void finish(ReplayBuffer& buffer) {
-    const auto& data = buffer.dataset();
-    std::vector<Index> slots;
-    for (Index i = 0; i < buffer.capacity(); ++i)
-      if (buffer.slot(i).kind == SlotKind::kRandomGoal) slots.push_back(i);
-    constexpr std::size_t kBatch = 4096;
-    Matrix<float> obs, act, goal;
+    const Index act_dim = buffer.act_dim();
+    Matrix<float> act;
     RowVector<float> q;
-    for (std::size_t b = 0; b < slots.size(); b += kBatch) {
-      const auto n = static_cast<Index>(std::min(kBatch, slots.size() - b));
-      obs.resize(data.obs_dim(), n);
-      goal.resize(data.obs_dim(), n);
-      act.resize(data.act_dim(), n);
-      for (Index k = 0; k < n; ++k) {
-        const Index i = slots[b + static_cast<std::size_t>(k)];
-        const Slot& s = buffer.slot(i);
-        obs.col(k) = data.observation(s.state);
-        goal.col(k) = data.observation(s.goal);
-        const auto a = buffer.action(i);
-        for (Index j = 0; j < data.act_dim(); ++j) act(j, k) = a[static_cast<std::size_t>(j)];
-      }
-      critic(obs, act, goal, q);
-      GOFRESH_EXPECTS(q.size() == n, cat("CriticGoalChaining: the critic returned ", q.size(),
-                                         " values for ", n, " transitions"));
-      for (Index k = 0; k < n; ++k)
-        buffer.slot(slots[b + static_cast<std::size_t>(k)]).reward = q(k);
-    }
+    detail::for_each_slot_batch(
+        buffer, SlotKind::kRandomGoal,
+        [&](std::span<const Index> slots, const Matrix<float>& obs, const Matrix<float>& goal) {
+          const auto n = static_cast<Index>(slots.size());
+          act.resize(act_dim, n);
+          for (Index k = 0; k < n; ++k) {
+            const auto a = buffer.action(slots[static_cast<std::size_t>(k)]);
+            for (Index j = 0; j < act_dim; ++j) act(j, k) = a[static_cast<std::size_t>(j)];
+          }
+          critic(obs, act, goal, q);
+          GOFRESH_EXPECTS(q.size() == n, cat("CriticGoalChaining: the critic returned ", q.size(),
+                                             " values for ", n, " transitions"));
+          for (Index k = 0; k < n; ++k)
+            buffer.slot(slots[static_cast<std::size_t>(k)]).reward = q(k);
+        });
   }
 };
 
