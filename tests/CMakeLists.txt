@@ -9,9 +9,10 @@ function(gofresh_add_test name)
     GOFRESH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   # Tests tagged [.slow] stay out of the default run; `<exe> [slow]` runs them. The sanitizer
   # build skips the [learning] tests: long numeric training loops that the Release run covers.
+  # A negated filter alone would also select hidden tests, hence the explicit ~[.].
   set(_filter)
   if(GOFRESH_SANITIZE)
-    set(_filter "~[learning]")
+    set(_filter "~[learning]~[.]")
   endif()
   add_test(NAME ${name} COMMAND ${name} --order lex --warn NoAssertions ${_filter})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
