@@ -218,22 +218,24 @@ int main(int argc, char** argv) {
     gofresh::RowVector<float> scratch;
     const gofresh::Vertex goal_node = static_cast<gofresh::Vertex>(
         query.best(goal_emb.col(0), gofresh::Direction::kIn, scratch).first);
-    auto rnet_term = [&](double x, double y) {
-      const Matrix<float> e =
-          folded.embed(gofresh::envs::PointUMaze::observation_of<float>({x, y, 0}));
+    auto embed_at = [&](double x, double y) {
+      return Matrix<float>(
+          folded.embed(gofresh::envs::PointUMaze::observation_of<float>({x, y, 0})));
+    };
+    auto rnet_term = [&](const Matrix<float>& e) {
       const double logit = folded.logits(e, goal_emb)(0);
       return 1.0 / (1.0 + std::exp(-logit)) - 1.0;
     };
-    gofresh::examples::draw_heatmap_svg(fs::path(out) / "reward_rnet.svg",
-                                        "RNet-only reward toward the goal", goal, rnet_term);
+    gofresh::examples::draw_heatmap_svg(
+        fs::path(out) / "reward_rnet.svg", "RNet-only reward toward the goal", goal,
+        [&](double x, double y) { return rnet_term(embed_at(x, y)); });
     gofresh::examples::draw_heatmap_svg(
         fs::path(out) / "reward_graph.svg", "graph reward toward the goal", goal,
         [&](double x, double y) {
-          const Matrix<float> e =
-              folded.embed(gofresh::envs::PointUMaze::observation_of<float>({x, y, 0}));
+          const Matrix<float> e = embed_at(x, y);  // one embedding serves both terms
           const gofresh::Vertex from = static_cast<gofresh::Vertex>(
               query.best(e.col(0), gofresh::Direction::kOut, scratch).first);
-          return -static_cast<double>(graph.paths.hops(from, goal_node)) + rnet_term(x, y);
+          return -static_cast<double>(graph.paths.hops(from, goal_node)) + rnet_term(e);
         });
     results["graph"]["pictures"] = {"graph.svg", "reward_rnet.svg", "reward_graph.svg"};
     std::fprintf(stderr, "umaze: graph of %d nodes, %lld edges (%.1f s)\n", graph.num_nodes(),

@@ -103,9 +103,9 @@ class ReplayBuffer {
   /// A uniform minibatch over all slots (with replacement).
   template <Scalar S>
   void sample(Rng& rng, Index batch_size, TransitionBatch<S>& out) const {
-    indices_.resize(static_cast<std::size_t>(batch_size));
-    for (auto& i : indices_) i = uniform_int(rng, 0, capacity_ - 1);
-    gather(std::span<const Index>(indices_), out);
+    std::vector<Index> indices(static_cast<std::size_t>(batch_size));
+    for (auto& i : indices) i = uniform_int(rng, 0, capacity_ - 1);
+    gather(std::span<const Index>(indices), out);
   }
 
  private:
@@ -114,7 +114,6 @@ class ReplayBuffer {
   Index act_dim_;
   std::vector<Slot> slots_;
   std::vector<float> actions_;  // capacity x act_dim, slot-major
-  mutable std::vector<Index> indices_;
 };
 
 /// Writes consecutive slots of one range of a ReplayBuffer; `full()` once the range is used up
