@@ -38,6 +38,25 @@ if(GOFRESH_BUILD_TESTS)
     COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
   set_tests_properties(example_umaze_tiny_cached PROPERTIES FIXTURES_REQUIRED umaze_tiny
     PASS_REGULAR_EXPRESSION "reusing")
+  # The whole pipeline on the tiny preset, GO-FRESH and HER; a second run resumes from the
+  # checkpoint, and compare reads both result files.
+  foreach(method gofresh her)
+    add_test(NAME example_umaze_tiny_${method}
+      COMMAND umaze --preset tiny --seed 3 --method ${method} --out ${_work}/umaze_pipeline)
+    set_tests_properties(example_umaze_tiny_${method} PROPERTIES
+      FIXTURES_SETUP umaze_${method} RESOURCE_LOCK umaze_pipeline
+      PASS_REGULAR_EXPRESSION "\\| ${method} \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
+    add_test(NAME example_umaze_tiny_${method}_resumed
+      COMMAND umaze --preset tiny --seed 3 --method ${method} --out ${_work}/umaze_pipeline)
+    set_tests_properties(example_umaze_tiny_${method}_resumed PROPERTIES
+      FIXTURES_REQUIRED umaze_${method} RESOURCE_LOCK umaze_pipeline
+      PASS_REGULAR_EXPRESSION "resuming from .*checkpoint.bin at epoch 2")
+  endforeach()
+  add_test(NAME example_umaze_compare
+    COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
+      ${_work}/umaze_pipeline/her/results.json --picture ${_work}/umaze_pipeline/compare.svg)
+  set_tests_properties(example_umaze_compare PROPERTIES FIXTURES_REQUIRED "umaze_gofresh;umaze_her"
+    PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|.*\\| her \\| 1 \\|")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"
@@ -49,6 +68,11 @@ if(GOFRESH_BUILD_TESTS)
     $<TARGET_FILE:dataset_info> ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz)
   gofresh_expect_error(example_umaze_bad_data "error: .*savez.npz: no entry 'observations'"
     $<TARGET_FILE:umaze> --data ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz --out ${_work}/bad)
+  gofresh_expect_error(example_umaze_bad_goals "error: .*savez.npz:1: .*cells|error: .*savez.npz"
+    $<TARGET_FILE:umaze> --preset tiny --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz
+    --out ${_work}/bad_goals)
+  gofresh_expect_error(example_umaze_compare_missing "error: .*missing.json"
+    $<TARGET_FILE:umaze> compare ${_work}/missing.json)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
 endif()

@@ -48,8 +48,14 @@ gofresh_add_test(graph_test
 gofresh_add_test(relabel_test
   relabel/relabel_test.cpp)
 
+gofresh_add_test(rl_test
+  rl/concepts_test.cpp
+  rl/networks_test.cpp
+  rl/sac_test.cpp)
+
 gofresh_add_test(envs_test
-  envs/point_umaze_test.cpp)
+  envs/point_umaze_test.cpp
+  envs/umaze_goals_test.cpp)
 
 # Compile-fail tests: each source must compile as is (the positive control) and must fail to
 # compile with GOFRESH_COMPILE_FAIL defined.
@@ -67,6 +73,7 @@ endfunction()
 
 gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
 gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
+gofresh_add_compile_fail_test(actor_concept compile_fail/actor_concept.cpp)
 
 # Every public header compiles on its own.
 if(NOT GOFRESH_SANITIZE)

@@ -96,6 +96,17 @@ class Linear {
     return input_grad ? dx_ : empty_;
   }
 
+  /// dL/dx for the last forward without touching the parameter gradients (for a network that
+  /// is differentiated with respect to its input only, e.g. a critic in the actor's loss).
+  const Matrix<S>& input_gradient(const Matrix<S>& dy) {
+    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
+    dx_.resize(in_dim(), dy.cols());
+    for_each_batch_chunk(dy.cols(), [&](Index, Index c0, Index n) {
+      dx_.middleCols(c0, n).noalias() = w_.transpose() * dy.middleCols(c0, n);
+    });
+    return dx_;
+  }
+
   /// Output of the last forward.
   [[nodiscard]] const Matrix<S>& output() const noexcept { return y_; }
 

@@ -88,6 +88,19 @@ class MLP {
     return *g;
   }
 
+  /// dL/dx for the last forward, leaving the parameter gradients alone. Only for networks
+  /// without BatchNorm in training mode, whose input gradient needs its batch statistics.
+  const Matrix<S>& input_gradient(const Matrix<S>& dy) {
+    static_assert(std::is_same_v<Norm<S>, NoNorm<S>>,
+                  "MLP::input_gradient: only for networks without normalisation");
+    const Matrix<S>* g = &linear_.back().input_gradient(dy);
+    for (std::size_t i = act_.size(); i-- > 0;) {
+      g = &act_[i].backward(*g);
+      g = &linear_[i].input_gradient(*g);
+    }
+    return *g;
+  }
+
   /// Output of the last forward.
   [[nodiscard]] const Matrix<S>& output() const { return linear_.back().output(); }
 

@@ -1,0 +1,81 @@
+// SAC update throughput with the paper's networks (maze: obs 7, goal 7, action 2; heads
+// 7-64-64-16, actor trunk 32-256-256, twin critic trunks 34-256-256-1), float, one update =
+// target computation, critic step, actor step on the updated critic, Polyak update.
+//
+// BM_SACUpdate/<batch>/<threads> reports updates/s (items_per_second). Also reported, in the
+// same binary, the plain version without the critic's input-only backward in the actor step
+// (BM_SACUpdateFullBackward: the critic's full backward with parameter gradients, as autograd
+// computes them), to show what that saves.
+//
+// benchmarks/torch_sac_bench.py times the same networks and update in PyTorch on CPU; results
+// for this machine are in README.md.
+#include <benchmark/benchmark.h>
+
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/rl/networks.hpp>
+#include <gofresh/rl/sac.hpp>
+
+namespace {
+
+using gofresh::Index;
+using gofresh::Matrix;
+using gofresh::Rng;
+
+gofresh::TransitionBatch<float> random_batch(Index n, Rng& rng) {
+  gofresh::TransitionBatch<float> b;
+  b.obs.resize(7, n);
+  b.next_obs.resize(7, n);
+  b.goal.resize(7, n);
+  b.action.resize(2, n);
+  b.reward.resize(n);
+  b.not_done.setOnes(n);
+  gofresh::fill_uniform(rng, b.obs, -1.f, 1.f);
+  gofresh::fill_uniform(rng, b.next_obs, -1.f, 1.f);
+  gofresh::fill_uniform(rng, b.goal, -1.f, 1.f);
+  gofresh::fill_uniform(rng, b.action, -1.f, 1.f);
+  gofresh::fill_uniform(rng, b.reward, -1.f, 0.f);
+  return b;
+}
+
+// The critic with its actor-step input gradient taken by a full backward (parameter gradients
+// included), as a plain autograd implementation does.
+template <class S>
+struct FullBackwardCritic : gofresh::TwinCritic<S> {
+  using gofresh::TwinCritic<S>::TwinCritic;
+  const Matrix<S>& action_gradient(const Matrix<S>& dq) {
+    this->backward(dq);
+    return gofresh::TwinCritic<S>::action_gradient(dq);
+  }
+};
+
+template <class Critic>
+void run(benchmark::State& state) {
+  const Index batch = state.range(0);
+  gofresh::set_num_threads(static_cast<int>(state.range(1)));
+  Rng rng(1);
+  const gofresh::GoalNetworkConfig net{.obs_dim = 7, .act_dim = 2};
+  gofresh::GaussianActor<float> actor(net, rng);
+  Critic critic(net, rng);
+  gofresh::SAC<gofresh::GaussianActor<float>, Critic> sac(std::move(actor), std::move(critic), {});
+  const auto b = random_batch(batch, rng);
+  for (auto _ : state) benchmark::DoNotOptimize(sac.update(b));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  state.counters["samples/s"] = benchmark::Counter(static_cast<double>(state.iterations() * batch),
+                                                   benchmark::Counter::kIsRate);
+}
+
+void BM_SACUpdate(benchmark::State& state) { run<gofresh::TwinCritic<float>>(state); }
+void BM_SACUpdateFullBackward(benchmark::State& state) { run<FullBackwardCritic<float>>(state); }
+
+}  // namespace
+
+BENCHMARK(BM_SACUpdate)
+    ->ArgsProduct({{256, 2048}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SACUpdateFullBackward)
+    ->ArgsProduct({{256, 2048}, {2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,265 @@
+// The policy stage shared by the example pipelines: pick the relabeler of a method, train SAC
+// offline with checkpoints and per-epoch metrics, evaluate, and summarise the results as JSON.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include <gofresh/core/archive.hpp>
+#include <gofresh/graph/reachability_graph.hpp>
+#include <gofresh/relabel/actionable_models.hpp>
+#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/hindsight.hpp>
+#include <gofresh/rl/evaluation.hpp>
+#include <gofresh/rl/networks.hpp>
+#include <gofresh/rl/offline_trainer.hpp>
+#include <gofresh/rl/sac.hpp>
+
+#include "cli.hpp"
+
+namespace gofresh::examples {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// The methods of the paper's comparison and ablations.
+enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected };
+
+inline const std::vector<std::string>& method_names() {
+  static const std::vector<std::string> names = {"gofresh", "her",       "heru",
+                                                 "am",      "rnet-only", "undirected"};
+  return names;
+}
+
+inline Method parse_method(const std::string& name) {
+  const auto& names = method_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<Method>(i);
+  throw std::invalid_argument(cat("unknown method '", name, "'"));
+}
+
+inline std::string method_name(Method m) { return method_names()[static_cast<std::size_t>(m)]; }
+
+/// GO-FRESH and its ablations use the RNet (and its graph); the HER family does not.
+inline bool uses_rnet(Method m) {
+  return m == Method::kGoFresh || m == Method::kRNetOnly || m == Method::kUndirected;
+}
+
+using Agent = SAC<GaussianActor<float>, TwinCritic<float>>;
+
+/// Everything the policy stage needs besides the data.
+struct PolicySettings {
+  OfflineTrainerConfig trainer;
+  Index buffer_capacity = 1000000;
+  EvaluationConfig eval;
+  SACConfig sac;
+  GoFreshConfig gofresh;      // methods on the RNet
+  HindsightConfig hindsight;  // the HER family
+};
+
+inline json settings_json(const PolicySettings& s) {
+  return {{"epochs", s.trainer.epochs},
+          {"updates_per_epoch", s.trainer.updates_per_epoch},
+          {"batch_size", s.trainer.batch_size},
+          {"eval_interval", s.trainer.eval_interval},
+          {"buffer_capacity", s.buffer_capacity},
+          {"eval_episodes", s.eval.episodes},
+          {"gamma", s.sac.gamma},
+          {"alpha", s.sac.alpha},
+          {"lr", s.sac.lr},
+          {"tau", s.sac.tau},
+          {"gofresh_reward_scale", s.gofresh.reward_scale},
+          {"gofresh_rnet_weight", s.gofresh.rnet_weight},
+          {"gofresh_subgoals", s.gofresh.subgoals},
+          {"gofresh_edges", s.gofresh.edges},
+          {"gofresh_reward", static_cast<int>(s.gofresh.reward)},
+          {"hindsight_reward_scale", s.hindsight.reward_scale}};
+}
+
+/// Calls body(relabeler) with the relabeler of `method`. Methods on the RNet need the graph,
+/// the reachability model and the dataset's embeddings; Actionable Models reads the agent's
+/// current critic and samples its current policy (noise from the agent's own stream, so a
+/// resumed run stays exact).
+template <class Model, class Body>
+void with_relabeler(Method method, const EpisodeDataset& data, const ReachabilityGraph* graph,
+                    const Model* model, const Matrix<float>* embeddings,
+                    const PolicySettings& settings, Agent& agent, Body&& body) {
+  switch (method) {
+    case Method::kGoFresh:
+    case Method::kRNetOnly:
+    case Method::kUndirected: {
+      GoFreshRelabeler<Model> r(data, *graph, *model, *embeddings, settings.gofresh);
+      body(r);
+      return;
+    }
+    case Method::kHER: {
+      HERRelabeler r(data, settings.hindsight);
+      body(r);
+      return;
+    }
+    case Method::kHERU: {
+      HERURelabeler r(data, settings.hindsight);
+      body(r);
+      return;
+    }
+    case Method::kAM: {
+      auto critic = [&agent](const Matrix<float>& obs, const Matrix<float>& act,
+                             const Matrix<float>& goal, RowVector<float>& q) {
+        q = agent.critic().forward(obs, act, goal).row(0);
+      };
+      auto policy = [&agent](const Matrix<float>& obs, const Matrix<float>& goal,
+                             Matrix<float>& actions) {
+        Matrix<float> noise(agent.actor().act_dim(), obs.cols());
+        fill_normal(agent.rng(), noise);
+        agent.actor().sample(obs, goal, noise);
+        actions = agent.actor().action();
+      };
+      auto r = make_actionable_models(data, settings.hindsight, critic, policy);
+      body(r);
+      return;
+    }
+  }
+}
+
+/// The evaluation summary as JSON: final.{success, distance}, anytime.success, episodes, and
+/// the same per goal group under `groups_key`.
+inline json evaluation_json(const EvaluationResult& r, const std::string& groups_key) {
+  auto one = [](const EvaluationSummary& s) {
+    return json{{"final", {{"success", s.final_success}, {"distance", s.final_distance}}},
+                {"anytime", {{"success", s.anytime_success}}},
+                {"episodes", s.episodes}};
+  };
+  json j = one(r.overall);
+  j[groups_key] = json::object();
+  for (const auto& [name, s] : r.groups) j[groups_key][name] = one(s);
+  j["seconds"] = r.seconds;
+  return j;
+}
+
+inline std::string format_duration(double seconds) {
+  const auto s = static_cast<long long>(seconds + 0.5);
+  if (s >= 3600) return cat(s / 3600, "h", (s % 3600) / 60, "m");
+  if (s >= 60) return cat(s / 60, "m", s % 60, "s");
+  return cat(s, "s");
+}
+
+/// Trains a policy with `method` and evaluates it in `env`, in `dir`: metrics per epoch in
+/// dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when dir/checkpoint.json
+/// holds the same `key`), progress with an ETA on stderr. Returns {"policy": ..., "eval": ...,
+/// "eval_history": [...]} for results.json.
+template <GoalEnvironment E, class Model>
+json run_policy_stage(const std::string& program, const fs::path& dir, Method method,
+                      const EpisodeDataset& data, const E& env, const ReachabilityGraph* graph,
+                      const Model* model, const Matrix<float>* embeddings,
+                      const PolicySettings& settings, const std::string& groups_key,
+                      const json& key, std::uint64_t seed) {
+  fs::create_directories(dir);
+  const auto start = std::chrono::steady_clock::now();
+  Rng init(seed ^ 0x5ac);
+  const GoalNetworkConfig net{.obs_dim = data.obs_dim(), .act_dim = data.act_dim()};
+  GaussianActor<float> actor(net, init);
+  TwinCritic<float> critic(net, init);
+  SACConfig sac_config = settings.sac;
+  sac_config.seed = seed;
+  Agent agent(std::move(actor), std::move(critic), sac_config);
+  ReplayBuffer buffer(data, settings.buffer_capacity);
+  OfflineTrainerConfig trainer_config = settings.trainer;
+  trainer_config.seed = seed;
+  EvaluationConfig eval_config = settings.eval;
+  eval_config.seed = seed;
+
+  json out;
+  json history = json::array();
+  std::vector<std::string> metric_lines;
+  with_relabeler(method, data, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
+    OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
+    const fs::path checkpoint = dir / "checkpoint.bin";
+    const fs::path checkpoint_meta = dir / "checkpoint.json";
+    if (fs::exists(checkpoint) && fs::exists(checkpoint_meta)) {
+      const json meta = json::parse(read_file(checkpoint_meta));
+      if (meta["key"] == key) {
+        trainer.load(checkpoint);
+        history = meta["eval_history"];
+        std::istringstream lines(
+            fs::exists(dir / "metrics.jsonl") ? read_file(dir / "metrics.jsonl") : std::string());
+        for (std::string line; std::getline(lines, line);)
+          if (!line.empty() && json::parse(line)["epoch"].get<Index>() < trainer.epoch())
+            metric_lines.push_back(line);
+        std::fprintf(stderr, "%s: %s: resuming from %s at epoch %lld\n", program.c_str(),
+                     method_name(method).c_str(), checkpoint.c_str(),
+                     static_cast<long long>(trainer.epoch()));
+      }
+    }
+    const Index first_epoch = trainer.epoch();
+    const auto loop_start = std::chrono::steady_clock::now();
+    auto evaluate_agent = [&](Agent& a) {
+      return evaluate(
+          env,
+          [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+            return Matrix<float>(a.act(obs, goal));
+          },
+          eval_config);
+    };
+    while (!trainer.done()) {
+      const EpochReport r = trainer.run_epoch(evaluate_agent);
+      json line = {{"epoch", r.epoch},
+                   {"critic_loss", r.mean.critic_loss},
+                   {"actor_loss", r.mean.actor_loss},
+                   {"q_mean", r.mean.q_mean},
+                   {"target_mean", r.mean.target_mean},
+                   {"log_prob", r.mean.log_prob},
+                   {"alpha", r.mean.alpha},
+                   {"seconds_fill", r.seconds_fill},
+                   {"seconds_updates", r.seconds_updates}};
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+      const double per_epoch = elapsed / static_cast<double>(r.epoch + 1 - first_epoch);
+      const double eta = per_epoch * static_cast<double>(trainer_config.epochs - r.epoch - 1);
+      std::fprintf(
+          stderr,
+          "%s: %s epoch %lld/%lld  critic %.4g  actor %.4g  Q %.4g  (fill %.2f s, "
+          "updates %.1f s)  ETA %s\n",
+          program.c_str(), method_name(method).c_str(), static_cast<long long>(r.epoch + 1),
+          static_cast<long long>(trainer_config.epochs), r.mean.critic_loss, r.mean.actor_loss,
+          r.mean.q_mean, r.seconds_fill, r.seconds_updates, format_duration(eta).c_str());
+      if (r.eval) {
+        json e = evaluation_json(*r.eval, groups_key);
+        e["epoch"] = r.epoch;
+        line["eval"] = e;
+        history.push_back(e);
+        out["eval"] = e;
+        std::string groups;
+        for (const auto& [name, s] : r.eval->groups)
+          groups += cat(groups.empty() ? "" : " ", name, ":", s.final_success);
+        std::fprintf(stderr, "%s: %s eval: final success %.3f  distance %.2f  anytime %.3f  [%s]\n",
+                     program.c_str(), method_name(method).c_str(), r.eval->overall.final_success,
+                     r.eval->overall.final_distance, r.eval->overall.anytime_success,
+                     groups.c_str());
+      }
+      metric_lines.push_back(line.dump());
+      std::string all;
+      for (const auto& l : metric_lines) all += l + "\n";
+      write_file_atomic(dir / "metrics.jsonl", all);
+      if (r.eval || trainer.done()) {
+        trainer.save(checkpoint);
+        write_json(checkpoint_meta, {{"key", key}, {"eval_history", history}});
+      }
+    }
+    if (!out.contains("eval") && !history.empty()) out["eval"] = history.back();
+  });
+  out["policy"] = {
+      {"method", method_name(method)},
+      {"settings", settings_json(settings)},
+      {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+      {"checkpoint", (dir / "checkpoint.bin").string()},
+      {"metrics", (dir / "metrics.jsonl").string()}};
+  out["eval_history"] = history;
+  return out;
+}
+
+}  // namespace gofresh::examples

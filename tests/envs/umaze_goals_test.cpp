@@ -1,0 +1,65 @@
+#include <catch2/catch.hpp>
+
+#include <gofresh/envs/umaze_goals.hpp>
+#include <gofresh/io/csv.hpp>
+
+#include "support/temp_dir.hpp"
+
+using gofresh::Rng;
+using gofresh::envs::UMazeGoalEnv;
+
+TEST_CASE("parse_csv: comments, header, cells; errors name the line", "[io][csv]") {
+  const auto t = gofresh::io::parse_csv("# goals\nidx, x,y\n0,1.5,-2\n\n1, 3 ,4e-1\n", "g.csv");
+  REQUIRE(t.num_rows() == 2);
+  CHECK(t.header() == std::vector<std::string>{"idx", "x", "y"});
+  CHECK(t.number(1, t.column("x")) == 3.0);
+  CHECK(t.number(1, t.column("y")) == 0.4);
+  CHECK_THROWS_WITH(t.column("ori"), Catch::Contains("g.csv") && Catch::Contains("'ori'"));
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,2\n3\n", "bad.csv"),
+                    Catch::Contains("bad.csv:3") && Catch::Contains("1 cells"));
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,nan\n", "nan.csv").number(0, 1),
+                    Catch::Contains("nan.csv:2") && Catch::Contains("column 'y'"));
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,2abc\n", "t.csv").number(0, 1),
+                    Catch::Contains("'2abc'"));
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("# only a comment\n", "e.csv"),
+                    Catch::Contains("no header"));
+}
+
+TEST_CASE("read_umaze_goals: x, y and optional ori; rooms; invalid positions", "[envs][umaze]") {
+  gofresh::test::TempDir dir;
+  gofresh::write_file_atomic(dir / "goals.csv", "x,y,ori,note\n5,-20,0.5,a\n20,-4,0,b\n");
+  const auto goals = gofresh::envs::read_umaze_goals(dir / "goals.csv");
+  REQUIRE(goals.size() == 2);
+  CHECK(goals[0].room == 2);
+  CHECK(goals[0].pose.ori == 0.5);
+  CHECK(goals[1].room == 4);
+  gofresh::write_file_atomic(dir / "xy.csv", "x,y\n0,0\n");
+  CHECK(gofresh::envs::read_umaze_goals(dir / "xy.csv")[0].pose.ori == 0);
+  gofresh::write_file_atomic(dir / "wall.csv", "x,y\n12,-5\n");
+  CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "wall.csv"),
+                    Catch::Contains("wall.csv") && Catch::Contains("not a valid position"));
+  gofresh::write_file_atomic(dir / "noy.csv", "x,z\n1,2\n");
+  CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "noy.csv"), Catch::Contains("'y'"));
+  CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "missing.csv"),
+                    Catch::Contains("missing.csv"));
+}
+
+TEST_CASE("UMazeGoalEnv: start, goal observation, success and distance", "[envs][umaze]") {
+  UMazeGoalEnv env({{{20, -4, 0.3}, 4}, {{1, 0, 0}, 1}});
+  CHECK(env.max_steps() == 100);
+  Rng rng(1);
+  env.reset(rng, 0);
+  CHECK(env.goal_group() == "4");
+  CHECK(env.goal_observation()(0) == 20);
+  CHECK(env.goal_observation()(2) == Approx(0.3));
+  CHECK(std::abs(env.observation()(0)) <= 0.1f);
+  // Through rooms 2 and 3: far longer than the straight line through the wall.
+  CHECK(env.distance() > 40);
+  CHECK_FALSE(env.success());
+  env.reset(rng, 1);
+  for (int i = 0; i < 2; ++i) env.step(gofresh::Vector<float>::Constant(2, 0.5f).eval());
+  CHECK(static_cast<double>(env.observation()(6)) == Approx(0.002));
+  CHECK(env.success() == (env.distance() < 1.0));
+  CHECK_THROWS(env.reset(rng, 2));
+  CHECK_THROWS_WITH(UMazeGoalEnv({}), Catch::Contains("empty"));
+}
