@@ -7,8 +7,13 @@
 // (BM_SACUpdateFullBackward: the critic's full backward with parameter gradients, as autograd
 // computes them), to show what that saves.
 //
-// benchmarks/torch_sac_bench.py times the same networks and update in PyTorch on CPU; results
-// for this machine are in README.md.
+// benchmarks/torch_sac_bench.py times the same networks and update in PyTorch 1.13 on CPU
+// (Debian's python3-torch with libopenblas0-openmp). Measured on the 2-core development
+// machine, 2 threads, GOFRESH_NATIVE=ON:
+//   batch 256:  gofresh 217 updates/s, PyTorch 81 updates/s (2.7x);
+//   batch 2048: gofresh 22-24 updates/s, PyTorch 15.2 updates/s (1.5x).
+// At batch 2048 an update is about 4.9 GFLOP of matrix products (about 115 GFLOP/s here, with
+// half the time in Eigen's GEMM kernel): the products bound it, as in nn_bench's 256-wide MLP.
 #include <benchmark/benchmark.h>
 
 #include <gofresh/core/parallel.hpp>

@@ -56,7 +56,8 @@ struct Preset {
 };
 
 // paper: the reference's maze settings (gofresh-reference.md section 3.3). small: a reduced
-// budget for 2 cores (about half an hour of policy training per method). tiny: a smoke run.
+// budget for 2 cores: a tenth of the dataset, 200k updates at batch 256 instead of 1M at
+// batch 2048 (about 20 minutes of policy training per method). tiny: a smoke run.
 Preset preset(const std::string& name) {
   // The graph scans every state and transition (the reference subsamples 1% of each).
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
@@ -73,7 +74,7 @@ Preset preset(const std::string& name) {
             1000,
             {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
             graph,
-            {.epochs = 40, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 5},
+            {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
             1000000,
             500};
   return {100,

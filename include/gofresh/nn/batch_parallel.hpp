@@ -14,26 +14,35 @@
 
 namespace gofresh::nn {
 
-/// Batch columns per chunk. Small batches form a single chunk.
+/// Batch columns per chunk of a large batch.
 inline constexpr Index kBatchChunk = 256;
+
+/// Columns per chunk for a batch of `cols` columns: kBatchChunk, or half of it for batches of
+/// at most kBatchChunk columns, so that small batches (SAC at 256) still use two threads. It
+/// depends on the batch size only, never on the thread count.
+[[nodiscard]] constexpr Index batch_chunk(Index cols) noexcept {
+  return cols <= kBatchChunk ? kBatchChunk / 2 : kBatchChunk;
+}
 
 /// Number of chunks a batch of `cols` columns is cut into.
 [[nodiscard]] constexpr Index num_batch_chunks(Index cols) noexcept {
-  return std::max<Index>(1, (cols + kBatchChunk - 1) / kBatchChunk);
+  const Index w = batch_chunk(cols);
+  return std::max<Index>(1, (cols + w - 1) / w);
 }
 
 /// Calls `body(chunk, first_col, num_cols)` for each chunk of a batch of `cols` columns.
 template <class Body>
 void for_each_batch_chunk(Index cols, Body&& body) {
   const Index chunks = num_batch_chunks(cols);
+  const Index w = batch_chunk(cols);
   // Always open a team (no `if` clause): inside one Eigen evaluates products sequentially,
   // whose blocking then does not depend on the thread count.
 #if defined(_OPENMP)
 #pragma omp parallel for schedule(static)
 #endif
   for (Index c = 0; c < chunks; ++c) {
-    const Index begin = c * kBatchChunk;
-    body(c, begin, std::min(cols, begin + kBatchChunk) - begin);
+    const Index begin = c * w;
+    body(c, begin, std::min(cols, begin + w) - begin);
   }
 }
 
