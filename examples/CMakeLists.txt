@@ -9,6 +9,9 @@ endfunction()
 
 gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
+if(GOFRESH_HAS_MUJOCO)
+  target_link_libraries(generate_dataset PRIVATE gofresh_mujoco)
+endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
 gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
@@ -19,6 +22,12 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_generate_dataset
     COMMAND generate_dataset --env umaze --episodes 20 --length 50 --seed 3 --out ${_work}/umaze)
   set_tests_properties(example_generate_dataset PROPERTIES FIXTURES_SETUP umaze_data)
+  if(GOFRESH_HAS_MUJOCO)
+    add_test(NAME example_generate_dataset_pusher
+      COMMAND generate_dataset --env pusher --episodes 8 --length 50 --out ${_work}/pusher)
+    set_tests_properties(example_generate_dataset_pusher PROPERTIES
+      PASS_REGULAR_EXPRESSION "8 episodes, 400 transitions")
+  endif()
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
     PASS_REGULAR_EXPRESSION "\"episodes\": 20")

@@ -2,6 +2,7 @@
 // per-episode .npz files (the layout the reference implementation and ExoRL use).
 //
 //   generate_dataset --env umaze --episodes 10000 --length 1000 --seed 0 --out data/umaze
+//   generate_dataset --env pusher --episodes 10000 --length 200 --out data/pusher  (MuJoCo)
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -9,6 +10,11 @@
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/io/dataset_files.hpp>
+#include <optional>
+
+#if defined(GOFRESH_HAS_MUJOCO)
+#include <gofresh/envs/mujoco/pusher.hpp>
+#endif
 
 #include "cli.hpp"
 
@@ -17,12 +23,18 @@ int main(int argc, char** argv) {
     CLI::App app{"Collect a random-action offline dataset"};
     std::string env = "umaze";
     gofresh::envs::UMazeDatasetConfig config;
+    std::optional<gofresh::Index> length;
     std::string out;
     int threads = gofresh::num_threads();
     bool compress = false;
-    app.add_option("--env", env, "environment")->check(CLI::IsMember({"umaze"}));
+#if defined(GOFRESH_HAS_MUJOCO)
+    app.add_option("--env", env, "environment")->check(CLI::IsMember({"umaze", "pusher"}));
+#else
+    app.add_option("--env", env, "environment (pusher needs MuJoCo)")
+        ->check(CLI::IsMember({"umaze"}));
+#endif
     app.add_option("--episodes", config.episodes, "number of episodes")->check(CLI::PositiveNumber);
-    app.add_option("--length", config.length, "transitions per episode")
+    app.add_option("--length", length, "transitions per episode (umaze 1000, pusher 200)")
         ->check(CLI::PositiveNumber);
     app.add_option("--seed", config.seed, "random seed");
     app.add_option("--out", out, "output directory")->required();
@@ -38,11 +50,21 @@ int main(int argc, char** argv) {
     auto elapsed = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    const auto data = gofresh::envs::generate_umaze_dataset(
-        config, [&](gofresh::Index done, gofresh::Index total) {
-          std::fprintf(stderr, "\rgenerate_dataset: %lld / %lld episodes (%.1f s)",
-                       static_cast<long long>(done), static_cast<long long>(total), elapsed());
-        });
+    auto progress = [&](gofresh::Index done, gofresh::Index total) {
+      std::fprintf(stderr, "\rgenerate_dataset: %lld / %lld episodes (%.1f s)",
+                   static_cast<long long>(done), static_cast<long long>(total), elapsed());
+    };
+    gofresh::EpisodeDataset data;
+#if defined(GOFRESH_HAS_MUJOCO)
+    if (env == "pusher")
+      data = gofresh::mujoco::generate_pusher_dataset(
+          {.episodes = config.episodes, .length = length.value_or(200), .seed = config.seed},
+          progress);
+#endif
+    if (env == "umaze") {
+      config.length = length.value_or(1000);
+      data = gofresh::envs::generate_umaze_dataset(config, progress);
+    }
     std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
     gofresh::io::save_episode_directory(data, out, compress);
     std::fprintf(stderr, "generate_dataset: %lld episodes, %lld transitions in %.1f s\n",

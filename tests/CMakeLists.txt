@@ -57,6 +57,12 @@ gofresh_add_test(envs_test
   envs/point_umaze_test.cpp
   envs/umaze_goals_test.cpp)
 
+if(GOFRESH_HAS_MUJOCO)
+  gofresh_add_test(mujoco_test
+    envs/pusher_test.cpp)
+  target_link_libraries(mujoco_test PRIVATE gofresh_mujoco)
+endif()
+
 # Compile-fail tests: each source must compile as is (the positive control) and must fail to
 # compile with GOFRESH_COMPILE_FAIL defined.
 function(gofresh_add_compile_fail_test name source)

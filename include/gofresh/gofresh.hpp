@@ -11,6 +11,7 @@
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 
+#include "gofresh/data/collect.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 #include "gofresh/data/replay_buffer.hpp"
 

@@ -25,6 +25,7 @@
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/data/collect.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 
 namespace gofresh::envs {
@@ -340,38 +341,23 @@ struct UMazeDatasetConfig {
                   cat("UMazeDatasetConfig: episodes must be >= 1, got ", config.episodes));
   GOFRESH_EXPECTS(config.length >= 1,
                   cat("UMazeDatasetConfig: length must be >= 1, got ", config.length));
-  EpisodeDataset data(PointUMaze::kObsDim, PointUMaze::kActDim);
-  data.reserve(config.episodes, config.episodes * (config.length + 1));
-  const Rng base(config.seed);
-  // Generate in blocks so memory stays bounded and progress can be reported in order.
-  constexpr Index kBlock = 256;
-  std::vector<Matrix<float>> obs(kBlock), act(kBlock);
-  for (Index b0 = 0; b0 < config.episodes; b0 += kBlock) {
-    const Index n = std::min(kBlock, config.episodes - b0);
-    parallel_for(n, [&](Index k) {
-      Rng rng = base.split(static_cast<std::uint64_t>(b0 + k));
-      PointUMaze env;
-      const Point2 start = UMaze::sample_valid_point(rng);
-      env.reset_to({start.x, start.y, uniform(rng, -std::numbers::pi, std::numbers::pi)});
-      auto& o = obs[static_cast<std::size_t>(k)];
-      auto& a = act[static_cast<std::size_t>(k)];
-      o.resize(PointUMaze::kObsDim, config.length + 1);
-      a.resize(PointUMaze::kActDim, config.length);
-      o.col(0) = env.observation<float>();
-      for (Index t = 0; t < config.length; ++t) {
-        const double forward = uniform(rng, -1.0, 1.0);
-        const double turn = uniform(rng, -1.0, 1.0);
-        a(0, t) = static_cast<float>(forward);
-        a(1, t) = static_cast<float>(turn);
-        env.step(forward, turn);
-        o.col(t + 1) = env.observation<float>();
-      }
-    });
-    for (Index k = 0; k < n; ++k)
-      data.add_episode(obs[static_cast<std::size_t>(k)], act[static_cast<std::size_t>(k)]);
-    if (progress) progress(b0 + n, config.episodes);
-  }
-  return data;
+  return collect_episodes(
+      PointUMaze::kObsDim, PointUMaze::kActDim, config.episodes, config.length, config.seed,
+      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a) {
+        PointUMaze env;
+        const Point2 start = UMaze::sample_valid_point(rng);
+        env.reset_to({start.x, start.y, uniform(rng, -std::numbers::pi, std::numbers::pi)});
+        o.col(0) = env.observation<float>();
+        for (Index t = 0; t < config.length; ++t) {
+          const double forward = uniform(rng, -1.0, 1.0);
+          const double turn = uniform(rng, -1.0, 1.0);
+          a(0, t) = static_cast<float>(forward);
+          a(1, t) = static_cast<float>(turn);
+          env.step(forward, turn);
+          o.col(t + 1) = env.observation<float>();
+        }
+      },
+      progress);
 }
 
 }  // namespace gofresh::envs
