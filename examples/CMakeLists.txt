@@ -11,6 +11,8 @@ gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
 if(GOFRESH_HAS_MUJOCO)
   target_link_libraries(generate_dataset PRIVATE gofresh_mujoco)
+  gofresh_add_example(pusher pusher.cpp)
+  target_link_libraries(pusher PRIVATE gofresh_mujoco)
 endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
@@ -27,6 +29,13 @@ if(GOFRESH_BUILD_TESTS)
       COMMAND generate_dataset --env pusher --episodes 8 --length 50 --out ${_work}/pusher)
     set_tests_properties(example_generate_dataset_pusher PROPERTIES
       PASS_REGULAR_EXPRESSION "8 episodes, 400 transitions")
+    foreach(method gofresh her)
+      add_test(NAME example_pusher_tiny_${method}
+        COMMAND pusher --preset tiny --seed 1 --method ${method} --out ${_work}/pusher_pipeline)
+      set_tests_properties(example_pusher_tiny_${method} PROPERTIES
+        RESOURCE_LOCK pusher_pipeline
+        PASS_REGULAR_EXPRESSION "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")
+    endforeach()
   endif()
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data

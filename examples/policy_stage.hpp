@@ -130,9 +130,11 @@ void with_relabeler(Method method, const EpisodeDataset& data, const Reachabilit
 /// the same per goal group under `groups_key`.
 inline json evaluation_json(const EvaluationResult& r, const std::string& groups_key) {
   auto one = [](const EvaluationSummary& s) {
-    return json{{"final", {{"success", s.final_success}, {"distance", s.final_distance}}},
-                {"anytime", {{"success", s.anytime_success}}},
-                {"episodes", s.episodes}};
+    json j{{"final", {{"success", s.final_success}, {"distance", s.final_distance}}},
+           {"anytime", {{"success", s.anytime_success}}},
+           {"episodes", s.episodes}};
+    for (const auto& [name, v] : s.metrics) j["final"][name] = v;
+    return j;
   };
   json j = one(r.overall);
   j[groups_key] = json::object();

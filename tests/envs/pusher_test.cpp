@@ -117,3 +117,31 @@ TEST_CASE("Pusher dataset: random actions from the fixed start, thread-count ind
   }
   CHECK(moved);  // some random walk reaches the puck
 }
+
+TEST_CASE("PusherGoalEnv: the reference goals, distances and success", "[envs][pusher]") {
+  gofresh::mujoco::PusherGoalEnv env;
+  REQUIRE(env.num_goals() == 500);
+  CHECK(env.max_steps() == 50);
+  gofresh::Rng rng(1);
+  env.reset(rng, 0);
+  const auto g = env.goal_observation();
+  CHECK(static_cast<double>(g(0)) == Approx(0.050584788776708106));
+  CHECK(static_cast<double>(g(3)) == Approx(0.6278473527160358));
+  // The puck starts at (0, 0.6): its distance to goal 0's puck position.
+  CHECK(env.puck_distance() == Approx(std::hypot(0.050408901445071264, 0.0278473527160358)));
+  CHECK_FALSE(env.success());
+  const auto m = env.metrics();
+  REQUIRE(m.size() == 3);
+  CHECK(m[2].second == Approx(0.5 * (m[0].second + m[1].second)));
+  gofresh::mujoco::PusherGoalEnv here({{-0.02, 0.55, 0.005, 0.6}});
+  here.reset(rng, 0);
+  CHECK(here.success());  // within 1.5 cm of the puck's start
+}
+
+TEST_CASE("read_pusher_goals: named columns; errors name the file", "[envs][pusher]") {
+  const auto goals = gofresh::mujoco::read_pusher_goals(GOFRESH_TEST_DATA_DIR "/pusher_goals.csv");
+  REQUIRE(goals.size() == 2);
+  CHECK(goals[1][2] == 0.1);
+  CHECK_THROWS_WITH(gofresh::mujoco::read_pusher_goals(GOFRESH_TEST_DATA_DIR "/npz/savez.npz"),
+                    Catch::Contains("savez.npz"));
+}

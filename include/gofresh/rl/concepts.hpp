@@ -5,6 +5,8 @@
 
 #include <concepts>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
@@ -79,6 +81,13 @@ concept GoalEnvironment = std::copy_constructible<E> &&
   { cenv.distance() } -> std::convertible_to<double>;
   { cenv.success() } -> std::convertible_to<bool>;
   { cenv.goal_group() } -> std::convertible_to<std::string>;
+};
+
+/// A GoalEnvironment that reports metrics of its own at the end of an episode (e.g. the
+/// pusher's hand and puck distances): `metrics()` returns (name, value) pairs.
+template <class E>
+concept GoalEnvironmentWithMetrics = GoalEnvironment<E> && requires(const E& cenv) {
+  { cenv.metrics() } -> std::convertible_to<std::vector<std::pair<std::string, double>>>;
 };
 
 }  // namespace gofresh

@@ -30,6 +30,8 @@ struct EpisodeOutcome {
   double final_distance = 0;  ///< oracle distance to the goal at the last step
   bool final_success = false;
   bool anytime_success = false;  ///< success at some step of the episode
+  /// The environment's own final-step metrics (GoalEnvironmentWithMetrics), by name.
+  std::map<std::string, double> metrics;
 };
 
 /// Averages over a set of episodes.
@@ -38,6 +40,7 @@ struct EvaluationSummary {
   double final_success = 0;
   double final_distance = 0;
   double anytime_success = 0;
+  std::map<std::string, double> metrics;  ///< means of the episodes' own metrics
 };
 
 /// Evaluation results: overall, per goal group (sorted by name) and per episode.
@@ -57,11 +60,13 @@ struct EvaluationResult {
     s.final_success += e->final_success ? 1.0 : 0.0;
     s.final_distance += e->final_distance;
     s.anytime_success += e->anytime_success ? 1.0 : 0.0;
+    for (const auto& [name, v] : e->metrics) s.metrics[name] += v;
   }
   const auto n = static_cast<double>(eps.size());
   s.final_success /= n;
   s.final_distance /= n;
   s.anytime_success /= n;
+  for (auto& [name, v] : s.metrics) v /= n;
   return s;
 }
 
@@ -71,6 +76,8 @@ struct EvaluationResult {
 /// its goal and start from stream k of Rng(config.seed), so results do not depend on the thread
 /// count. `policy(obs, goal)` maps `obs_dim x n` observations and goals to `act_dim x n`
 /// actions (e.g. an actor's deterministic act); it is called from the calling thread only.
+/// Environments that also report metrics of their own (GoalEnvironmentWithMetrics) have them
+/// recorded at the final step and averaged.
 /// @throws std::invalid_argument for a bad config, an environment without goals, or actions of
 /// the wrong shape.
 template <GoalEnvironment E, class Policy>
@@ -128,6 +135,8 @@ template <GoalEnvironment E, class Policy>
     auto& o = out[static_cast<std::size_t>(k)];
     o.final_distance = env.distance();
     o.final_success = env.success();
+    if constexpr (GoalEnvironmentWithMetrics<E>)
+      for (const auto& [name, v] : env.metrics()) o.metrics[name] = v;
   }
 
   EvaluationResult result;

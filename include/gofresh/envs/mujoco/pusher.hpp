@@ -6,9 +6,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <memory>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/parallel.hpp"
@@ -16,6 +20,9 @@
 #include "gofresh/core/types.hpp"
 #include "gofresh/data/collect.hpp"
 #include "gofresh/envs/mujoco/handles.hpp"
+#include "gofresh/envs/mujoco/pusher_goals.hpp"
+#include "gofresh/io/csv.hpp"
+#include "gofresh/rl/concepts.hpp"
 
 namespace gofresh::mujoco {
 
@@ -149,6 +156,87 @@ class Pusher {
   int puck_x_ = 0, puck_y_ = 0;
   std::array<double, 2> hand_{};
 };
+
+/// The pusher as a goal-conditioned evaluation environment (reference section 2.15): episodes
+/// of 50 steps from the fixed start toward a goal observation (hand x, hand y, puck x, puck y);
+/// the oracle distance is the puck's distance to its goal position, success is below 0.015 at
+/// the final step, and hand_distance, puck_distance and their average are reported.
+class PusherGoalEnv {
+ public:
+  using Goal = std::array<double, 4>;
+  static constexpr Index kMaxSteps = 50;
+  static constexpr double kSuccessThreshold = 0.015;
+
+  /// The reference's 500 goals.
+  PusherGoalEnv()
+      : PusherGoalEnv(std::vector<Goal>(kPusherEvalGoals.begin(), kPusherEvalGoals.end())) {}
+
+  /// @throws std::invalid_argument for an empty goal set.
+  explicit PusherGoalEnv(std::vector<Goal> goals, Index max_steps = kMaxSteps)
+      : goals_(std::make_shared<const std::vector<Goal>>(std::move(goals))), max_steps_(max_steps) {
+    GOFRESH_EXPECTS(!goals_->empty(), "PusherGoalEnv: the goal set is empty");
+    GOFRESH_EXPECTS(max_steps >= 1, cat("PusherGoalEnv: max_steps must be >= 1, got ", max_steps));
+  }
+
+  [[nodiscard]] Index num_goals() const noexcept { return static_cast<Index>(goals_->size()); }
+  [[nodiscard]] Index max_steps() const noexcept { return max_steps_; }
+  [[nodiscard]] static constexpr Index obs_dim() noexcept { return Pusher::kObsDim; }
+  [[nodiscard]] static constexpr Index act_dim() noexcept { return Pusher::kActDim; }
+
+  /// The start is fixed; `rng` is not used.
+  void reset(Rng&, Index goal) {
+    goal_ = &goals_->at(static_cast<std::size_t>(goal));
+    env_.reset();
+  }
+  void step(const Vector<float>& action) { env_.step(action); }
+  [[nodiscard]] Vector<float> observation() const { return env_.observation<float>(); }
+  [[nodiscard]] Vector<float> goal_observation() const {
+    Vector<float> g(4);
+    for (Index i = 0; i < 4; ++i) g(i) = static_cast<float>((*goal_)[static_cast<std::size_t>(i)]);
+    return g;
+  }
+  [[nodiscard]] double hand_distance() const {
+    const auto h = env_.hand();
+    return std::hypot(h[0] - (*goal_)[0], h[1] - (*goal_)[1]);
+  }
+  [[nodiscard]] double puck_distance() const {
+    const auto p = env_.puck();
+    return std::hypot(p[0] - (*goal_)[2], p[1] - (*goal_)[3]);
+  }
+  [[nodiscard]] double distance() const { return puck_distance(); }
+  [[nodiscard]] bool success() const { return puck_distance() < kSuccessThreshold; }
+  [[nodiscard]] std::string goal_group() const { return "all"; }
+  [[nodiscard]] std::vector<std::pair<std::string, double>> metrics() const {
+    const double h = hand_distance(), p = puck_distance();
+    return {{"hand_distance", h}, {"puck_distance", p}, {"average_distance", 0.5 * (h + p)}};
+  }
+
+ private:
+  std::shared_ptr<const std::vector<Goal>> goals_;
+  Index max_steps_;
+  Pusher env_;
+  const Goal* goal_ = nullptr;
+};
+
+static_assert(GoalEnvironmentWithMetrics<PusherGoalEnv>);
+
+/// Reads pusher goals from a CSV file with a header and columns hand_x, hand_y, puck_x,
+/// puck_y (other columns are ignored), like reference/pusher-eval-goals.csv.
+/// @throws IoError naming the file, line and column of a missing or bad value.
+[[nodiscard]] inline std::vector<PusherGoalEnv::Goal> read_pusher_goals(
+    const std::filesystem::path& path) {
+  const io::CsvTable table = io::read_csv(path);
+  const std::array<Index, 4> cols = {table.column("hand_x"), table.column("hand_y"),
+                                     table.column("puck_x"), table.column("puck_y")};
+  if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
+  std::vector<PusherGoalEnv::Goal> goals;
+  for (Index r = 0; r < table.num_rows(); ++r) {
+    PusherGoalEnv::Goal g{};
+    for (std::size_t c = 0; c < 4; ++c) g[c] = table.number(r, cols[c]);
+    goals.push_back(g);
+  }
+  return goals;
+}
 
 /// Settings of the random-action pusher dataset; defaults are the reference's.
 struct PusherDatasetConfig {

@@ -1,0 +1,355 @@
+// The RNet and graph stages shared by the example pipelines, cached in the output directory:
+// a stage is reused when its key (what it was made from) matches the one recorded beside it.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <gofresh/core/archive.hpp>
+#include <gofresh/core/parallel.hpp>
+#include <gofresh/graph/builder.hpp>
+#include <gofresh/io/dataset_files.hpp>
+#include <gofresh/reachability/pair_sampler.hpp>
+#include <gofresh/reachability/rnet.hpp>
+#include <gofresh/reachability/trainer.hpp>
+#include <optional>
+#include <vector>
+
+#include "cli.hpp"
+#include "compare.hpp"
+#include "policy_stage.hpp"
+
+namespace gofresh::examples {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// A trained (or reloaded) RNet and the key of what it was made from.
+struct RNetStage {
+  SiameseRNet<float> rnet;
+  json key;
+};
+
+/// Trains the RNet on `data`, or reloads DIR/rnet<suffix>.bin when DIR/rnet<suffix>.json
+/// records the same inputs. Writes results["rnet"] (per-epoch losses and accuracy).
+inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
+                                const EpisodeDataset& data, const json& data_key,
+                                std::uint64_t seed, const RNetConfig& model,
+                                const PairSamplerConfig& sampler_config, RNetTrainerConfig trainer,
+                                const std::string& suffix, json& results) {
+  const auto start = std::chrono::steady_clock::now();
+  trainer.seed = seed;
+  RNetStage stage;
+  stage.key = {{"data", data_key},
+               {"seed", seed},
+               {"tau_reach", sampler_config.tau_reach},
+               {"epochs", trainer.epochs},
+               {"train_pairs", trainer.train_pairs},
+               {"lr", trainer.lr}};
+  if (sampler_config.symmetric) stage.key["symmetric"] = true;
+  const fs::path path = out / ("rnet" + suffix + ".bin");
+  const fs::path meta = out / ("rnet" + suffix + ".json");
+  json info;
+  if (fs::exists(path) && fs::exists(meta) &&
+      (info = json::parse(read_file(meta)), info["key"] == stage.key)) {
+    stage.rnet = load_rnet<float>(path);
+    info["cached"] = true;
+    std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
+  } else {
+    Rng rng(seed);
+    stage.rnet = SiameseRNet<float>(model, rng);
+    const PairSampler sampler(data, sampler_config);
+    json epochs = json::array();
+    train_rnet(stage.rnet, data, sampler, trainer, [&](const RNetEpoch& m) {
+      epochs.push_back({{"epoch", m.epoch},
+                        {"train_loss", m.train_loss},
+                        {"val_loss", m.val_loss},
+                        {"val_accuracy", m.val_accuracy},
+                        {"seconds", m.seconds}});
+      std::fprintf(
+          stderr, "%s: rnet epoch %lld/%lld  train loss %.4f  val loss %.4f  val acc %.4f\n",
+          program.c_str(), static_cast<long long>(m.epoch + 1),
+          static_cast<long long>(trainer.epochs), m.train_loss, m.val_loss, m.val_accuracy);
+    });
+    save_rnet(path, stage.rnet);
+    info = {{"key", stage.key}, {"epochs", epochs}, {"seconds", seconds_since(start)}};
+    write_json(meta, info);
+    info["cached"] = false;
+  }
+  info.erase("key");
+  info["model"] = path.string();
+  results["rnet"] = info;
+  return stage;
+}
+
+/// Builds the graph memory, or reloads DIR/graph<suffix>.bin when DIR/graph<suffix>.json
+/// records the same inputs; exports DIR/graph<suffix>.npz. Writes results["graph"] (sizes
+/// and stage timings).
+inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::path& out,
+                                         const FoldedRNet<float>& folded,
+                                         const EpisodeDataset& data, GraphBuilderConfig config,
+                                         const json& rnet_key, std::uint64_t seed,
+                                         const std::string& suffix, json& results) {
+  const auto start = std::chrono::steady_clock::now();
+  config.seed = seed;
+  const json key = {{"rnet", rnet_key},
+                    {"capacity", config.capacity},
+                    {"node_ratio", config.node_ratio},
+                    {"edge_ratio", config.edge_ratio},
+                    {"directed", config.directed}};
+  const fs::path path = out / ("graph" + suffix + ".bin");
+  const fs::path meta = out / ("graph" + suffix + ".json");
+  ReachabilityGraph graph;
+  bool cached = false;
+  if (fs::exists(path) && fs::exists(meta) && json::parse(read_file(meta))["key"] == key) {
+    graph = load_graph(path);
+    cached = true;
+    std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
+  } else {
+    graph = build_graph(folded, data, config, [&](const std::string& line) {
+      std::fprintf(stderr, "%s: graph: %s\n", program.c_str(), line.c_str());
+    });
+    save_graph(path, graph);
+    write_json(meta, {{"key", key}});
+  }
+  export_graph_npz(out / ("graph" + suffix + ".npz"), graph);
+  const auto& st = graph.stats;
+  results["graph"] = {{"num_nodes", graph.num_nodes()},
+                      {"num_edges", graph.graph.num_edges()},
+                      {"directed", config.directed},
+                      {"states_scanned", st.states_scanned},
+                      {"nodes_replaced", st.nodes_replaced},
+                      {"transitions_used", st.transitions_used},
+                      {"components_before_connection", st.components_before_connection},
+                      {"connecting_edges", st.connecting_edges},
+                      {"seconds", st.seconds_total()},
+                      {"seconds_embed", st.seconds_embed},
+                      {"seconds_nodes", st.seconds_nodes},
+                      {"seconds_nearest", st.seconds_nearest},
+                      {"seconds_edges", st.seconds_edges},
+                      {"seconds_connect", st.seconds_connect},
+                      {"seconds_paths", st.seconds_paths},
+                      {"cached", cached},
+                      {"file", path.string()}};
+  std::fprintf(stderr, "%s: graph of %d nodes, %lld edges (%.1f s)\n", program.c_str(),
+               graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
+               seconds_since(start));
+  return graph;
+}
+
+/// Budgets of one environment's pipeline.
+struct Preset {
+  Index episodes;
+  Index length;
+  RNetTrainerConfig rnet;
+  GraphBuilderConfig graph;
+  OfflineTrainerConfig trainer;
+  Index buffer_capacity;
+  Index eval_episodes;
+};
+
+/// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
+struct MethodHyperParameters {
+  SACConfig ours_sac;
+  GoFreshConfig ours;
+  SACConfig baseline_sac;
+  HindsightConfig baseline;
+};
+
+/// The policy settings of `method` under a preset: GO-FRESH and its ablations take the "ours"
+/// values (RNet-only rewards without the graph, sub-goals or edges), the HER family the
+/// "baseline" ones.
+inline PolicySettings policy_settings_for(Method method, const Preset& p,
+                                          const MethodHyperParameters& h) {
+  PolicySettings s;
+  s.trainer = p.trainer;
+  s.buffer_capacity = p.buffer_capacity;
+  s.eval = {.episodes = p.eval_episodes};
+  if (uses_rnet(method)) {
+    s.sac = h.ours_sac;
+    s.gofresh = h.ours;
+    if (method == Method::kRNetOnly) {
+      s.gofresh.reward = GoFreshReward::kRNetOnly;
+      s.gofresh.subgoals = false;
+      s.gofresh.edges = false;
+    }
+  } else {
+    s.sac = h.baseline_sac;
+    s.hindsight = h.baseline;
+  }
+  return s;
+}
+
+/// The command line shared by the pipeline programs.
+struct PipelineOptions {
+  std::string preset = "small";
+  std::string method = "gofresh";
+  std::string data_dir;
+  std::string eval_goals;
+  std::optional<Index> episodes, length, rnet_epochs, policy_epochs;
+  std::uint64_t seed = 0;
+  int threads = num_threads();
+  std::string out;
+  std::string stop_after = "policy";
+  CLI::App* compare = nullptr;
+  std::vector<std::string> compare_files;
+  std::string picture;
+};
+
+/// Adds the pipeline's options and its `compare` subcommand to `app`.
+inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::string& goals_help) {
+  app.add_option("--method", o.method, "policy learning method")
+      ->check(CLI::IsMember(method_names()));
+  app.add_option("--preset", o.preset, "budget")->check(CLI::IsMember({"tiny", "small", "paper"}));
+  app.add_option("--data", o.data_dir, "load this dataset instead of generating one");
+  app.add_option("--episodes", o.episodes, "episodes to generate")->check(CLI::PositiveNumber);
+  app.add_option("--length", o.length, "steps per generated episode")->check(CLI::PositiveNumber);
+  app.add_option("--rnet-epochs", o.rnet_epochs, "override the preset's RNet epochs")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--epochs", o.policy_epochs, "override the preset's policy epochs")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--eval-goals", o.eval_goals, goals_help);
+  app.add_option("--seed", o.seed, "random seed");
+  app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
+  app.add_option("--out", o.out, "output directory");
+  app.add_option("--stop-after", o.stop_after, "last stage to run")
+      ->check(CLI::IsMember({"rnet", "graph", "policy"}));
+  o.compare = app.add_subcommand("compare", "tabulate and draw result files of several runs");
+  o.compare->add_option("results", o.compare_files, "results.json files")->required();
+  o.compare->add_option("--picture", o.picture, "write a bar chart of success per group (SVG)");
+}
+
+/// What differs between the environments of the pipeline.
+template <GoalEnvironment E>
+struct EnvironmentSpec {
+  std::string program;      ///< name in messages ("umaze")
+  std::string groups_key;   ///< results.json key of the per-group results ("rooms")
+  std::string group_label;  ///< label of a group in tables ("room")
+  RNetConfig rnet;
+  Index tau_reach;
+  /// The preset's budgets.
+  std::function<Preset(const std::string&)> preset;
+  /// The reference's hyper-parameters.
+  MethodHyperParameters hyper;
+  /// Generates the preset's dataset.
+  std::function<EpisodeDataset(const Preset&, std::uint64_t seed)> generate;
+  /// Optional: pictures of the graph stage (out dir, graph, model, results).
+  std::function<void(const fs::path&, const ReachabilityGraph&, const FoldedRNet<float>&, json&)>
+      pictures;
+  /// Optional: extra lines to print after the table (from results.json).
+  std::function<void(const json&)> report;
+};
+
+/// Prints the table of `files` and draws it when asked (the `compare` subcommand).
+template <GoalEnvironment E>
+int run_compare(const EnvironmentSpec<E>& spec, const PipelineOptions& o) {
+  const auto summaries = summarize_results(o.compare_files, spec.groups_key);
+  std::printf("%s", results_table(summaries, spec.group_label).c_str());
+  if (!o.picture.empty()) {
+    draw_comparison_svg(o.picture, summaries, spec.group_label);
+    std::fprintf(stderr, "%s: wrote %s\n", spec.program.c_str(), o.picture.c_str());
+  }
+  return 0;
+}
+
+/// The whole pipeline: dataset, RNet, graph (for the methods that use them), offline SAC and
+/// evaluation in `env`. Results go to OUT/<method>/results.json (OUT/results.json when it
+/// stops before the policy); the table of the run is printed at the end.
+template <GoalEnvironment E>
+int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const E& env) {
+  set_num_threads(o.threads);
+  const Method method = parse_method(o.method);
+  Preset p = spec.preset(o.preset);
+  if (o.episodes) p.episodes = *o.episodes;
+  if (o.length) p.length = *o.length;
+  if (o.rnet_epochs) p.rnet.epochs = *o.rnet_epochs;
+  if (o.policy_epochs) p.trainer.epochs = *o.policy_epochs;
+  const fs::path out = o.out;
+  fs::create_directories(out);
+  json results;
+  results["config"] = {{"preset", o.preset}, {"method", o.method},
+                       {"seed", o.seed},     {"threads", o.threads},
+                       {"data", o.data_dir}, {"episodes", p.episodes},
+                       {"length", p.length}, {"eval_goals", o.eval_goals}};
+  const fs::path method_dir = out / o.method;
+  const fs::path results_path =
+      o.stop_after == "policy" ? method_dir / "results.json" : out / "results.json";
+  auto finish = [&] {
+    fs::create_directories(results_path.parent_path());
+    write_json(results_path, results);
+    std::fprintf(stderr, "%s: wrote %s\n", spec.program.c_str(), results_path.c_str());
+    if (o.stop_after == "policy") {
+      std::printf("%s", results_table(summarize_results({results_path.string()}, spec.groups_key),
+                                      spec.group_label)
+                            .c_str());
+      if (spec.report) spec.report(results);
+    }
+    return 0;
+  };
+
+  // Stage 1: the dataset.
+  auto start = std::chrono::steady_clock::now();
+  const EpisodeDataset data =
+      o.data_dir.empty() ? spec.generate(p, o.seed) : io::load_dataset(o.data_dir);
+  if (data.obs_dim() != env.obs_dim() || data.act_dim() != env.act_dim())
+    throw IoError(cat(o.data_dir, ": observations have ", data.obs_dim(),
+                      " dimensions and actions ", data.act_dim(), ", the environment has ",
+                      env.obs_dim(), " and ", env.act_dim()));
+  results["dataset"] = {{"episodes", data.num_episodes()},
+                        {"transitions", data.num_transitions()},
+                        {"seconds", seconds_since(start)}};
+  std::fprintf(stderr, "%s: dataset of %lld episodes, %lld transitions (%.1f s)\n",
+               spec.program.c_str(), static_cast<long long>(data.num_episodes()),
+               static_cast<long long>(data.num_transitions()), seconds_since(start));
+
+  const PolicySettings settings = policy_settings_for(method, p, spec.hyper);
+  json run_config = results["config"];
+  run_config.erase("threads");  // results do not depend on it
+  const json policy_key = {{"config", run_config},
+                           {"settings", settings_json(settings)},
+                           {"eval_goals_count", env.num_goals()}};
+  if (!uses_rnet(method)) {
+    if (o.stop_after == "policy")
+      results.update(run_policy_stage<E, FoldedRNet<float>>(
+          spec.program, method_dir, method, data, env, nullptr, nullptr, nullptr, settings,
+          spec.groups_key, policy_key, o.seed));
+    return finish();
+  }
+
+  // Stage 2: the RNet (the undirected ablation trains a symmetric one).
+  const bool directed = method != Method::kUndirected;
+  json data_key = o.data_dir.empty() ? json(run_config) : json(o.data_dir);
+  if (data_key.is_object())
+    for (const char* k : {"method", "eval_goals"}) data_key.erase(k);
+  const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
+                                    {.tau_reach = spec.tau_reach, .symmetric = !directed}, p.rnet,
+                                    directed ? "" : "-symmetric", results);
+  if (o.stop_after == "rnet") return finish();
+
+  // Stage 3: the graph memory.
+  const FoldedRNet<float> folded = stage.rnet.fold();
+  p.graph.directed = directed;
+  const ReachabilityGraph graph =
+      run_graph_stage(spec.program, out, folded, data, p.graph, stage.key, o.seed,
+                      directed ? "" : "-undirected", results);
+  if (directed && spec.pictures) spec.pictures(out, graph, folded, results);
+  if (o.stop_after == "graph") return finish();
+
+  // Stage 4: offline SAC on relabeled data, then evaluation.
+  const Matrix<float> embeddings = embed_states(folded, data);
+  results.update(run_policy_stage(spec.program, method_dir, method, data, env, &graph, &folded,
+                                  &embeddings, settings, spec.groups_key, policy_key, o.seed));
+  return finish();
+}
+
+}  // namespace gofresh::examples

@@ -1,0 +1,103 @@
+// pusher: the GO-FRESH pipeline on the table-top pusher (MuJoCo).
+//
+//   pusher [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
+//          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
+//          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
+//   pusher compare RESULTS.json... [--picture FILE]
+//
+// The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
+// pusher settings: random-action episodes of 200 steps from the fixed start, tau_reach 10,
+// the reward's RNet weight 100, and evaluation on the reference's 500 goals (or a CSV file
+// with columns hand_x, hand_y, puck_x, puck_y) for 50 steps. results.json has
+// eval.final.hand_distance, eval.final.puck_distance, eval.final.average_distance and
+// eval.final.success (puck within 1.5 cm).
+#include <CLI/CLI.hpp>
+
+#include <gofresh/envs/mujoco/pusher.hpp>
+
+#include "cli.hpp"
+#include "pipeline.hpp"
+
+namespace {
+
+using gofresh::examples::Method;
+using gofresh::examples::Preset;
+using nlohmann::json;
+
+// paper: the reference's pusher settings (gofresh-reference.md section 3.3). small: a tenth of
+// the dataset and 200k updates at batch 256. tiny: a smoke run.
+Preset preset(const std::string& name) {
+  const gofresh::GraphBuilderConfig graph{.capacity = 1000};
+  if (name == "paper")
+    return {10000,
+            200,
+            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            graph,
+            {.epochs = 1001, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 20},
+            1000000,
+            500};
+  if (name == "small")
+    return {1000,
+            200,
+            {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
+            graph,
+            {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
+            1000000,
+            500};
+  return {50,
+          50,
+          {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
+          graph,
+          {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
+          20000,
+          50};
+}
+
+void report(const json& results) {
+  const auto& f = results["eval"]["final"];
+  std::printf("hand distance %.4f  puck distance %.4f  average %.4f  success %.3f\n",
+              f["hand_distance"].get<double>(), f["puck_distance"].get<double>(),
+              f["average_distance"].get<double>(), f["success"].get<double>());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return gofresh::examples::run_main("pusher", [&] {
+    CLI::App app{"GO-FRESH on the table-top pusher"};
+    gofresh::examples::PipelineOptions o;
+    o.out = "out/pusher";
+    gofresh::examples::add_pipeline_options(
+        app, o, "evaluation goals: CSV with a header and columns hand_x, hand_y, puck_x, puck_y");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    const gofresh::examples::EnvironmentSpec<gofresh::mujoco::PusherGoalEnv> spec{
+        .program = "pusher",
+        .groups_key = "groups",
+        .group_label = "goals",
+        .rnet = gofresh::RNetConfig::pusher(),
+        .tau_reach = 10,
+        .preset = preset,
+        // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+        .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 1e-4, .lr = 5e-4},
+                  .ours = {.reward_scale = 0.01, .rnet_weight = 100.0},
+                  .baseline_sac = {.gamma = 0.99, .alpha = 0.005, .lr = 1e-4},
+                  .baseline = {.reward_scale = 1.0}},
+        .generate =
+            [](const Preset& p, std::uint64_t seed) {
+              return gofresh::mujoco::generate_pusher_dataset(
+                  {.episodes = p.episodes, .length = p.length, .seed = seed});
+            },
+        .pictures = {},
+        .report = report};
+    if (o.compare->parsed()) return gofresh::examples::run_compare(spec, o);
+    const gofresh::mujoco::PusherGoalEnv env =
+        o.eval_goals.empty()
+            ? gofresh::mujoco::PusherGoalEnv()
+            : gofresh::mujoco::PusherGoalEnv(gofresh::mujoco::read_pusher_goals(o.eval_goals));
+    return gofresh::examples::run_pipeline(spec, o, env);
+  });
+}
