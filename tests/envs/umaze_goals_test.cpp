@@ -15,8 +15,10 @@ TEST_CASE("parse_csv: comments, header, cells; errors name the line", "[io][csv]
   CHECK(t.number(1, t.column("x")) == 3.0);
   CHECK(t.number(1, t.column("y")) == 0.4);
   CHECK_THROWS_WITH(t.column("ori"), Catch::Contains("g.csv") && Catch::Contains("'ori'"));
-  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,2\n3\n", "bad.csv"),
-                    Catch::Contains("bad.csv:3") && Catch::Contains("1 cells"));
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,2\n3,4,5\n", "bad.csv"),
+                    Catch::Contains("bad.csv:3") && Catch::Contains("3 cells"));
+  const auto ragged = gofresh::io::parse_csv("x,y\n1\n", "short.csv");
+  CHECK_THROWS_WITH(ragged.number(0, 1), Catch::Contains("short.csv:2") && Catch::Contains("''"));
   CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,nan\n", "nan.csv").number(0, 1),
                     Catch::Contains("nan.csv:2") && Catch::Contains("column 'y'"));
   CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\n1,2abc\n", "t.csv").number(0, 1),

@@ -93,8 +93,8 @@ inline std::vector<std::string> split_csv_line(std::string_view line) {
 }  // namespace detail
 
 /// Parses CSV text; `source` names it in error messages.
-/// @throws IoError for a missing header, an empty column name, or a row whose cell count
-/// differs from the header's.
+/// @throws IoError for a missing header, an empty column name, or a row with more cells than
+/// the header.
 [[nodiscard]] inline CsvTable parse_csv(std::string_view text, const std::string& source) {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
@@ -116,9 +116,11 @@ inline std::vector<std::string> split_csv_line(std::string_view line) {
       header = std::move(cells);
       continue;
     }
-    if (cells.size() != header.size())
+    // Short rows are allowed (their missing cells read as empty, and number() rejects them).
+    if (cells.size() > header.size())
       throw IoError(
           cat(source, ":", line_no, ": ", cells.size(), " cells, the header has ", header.size()));
+    cells.resize(header.size());
     rows.push_back(std::move(cells));
     lines.push_back(line_no);
   }
