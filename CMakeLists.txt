@@ -82,6 +82,16 @@ if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
   endif()
 endif()
 
+# ctest -j runs several multi-threaded tests on the same cores: spinning OpenMP barriers would
+# then starve each other (tens of times slower), so the tests' threads sleep when they wait.
+# Each test directory calls this last.
+function(gofresh_passive_omp_waits)
+  get_property(_tests DIRECTORY PROPERTY TESTS)
+  if(_tests)
+    set_property(TEST ${_tests} APPEND PROPERTY ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  endif()
+endfunction()
+
 if(GOFRESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -95,6 +105,7 @@ endif()
 if(GOFRESH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
 
 # --- install and package config -------------------------------------------------------------
 if(GOFRESH_INSTALL)

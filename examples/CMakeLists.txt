@@ -13,6 +13,8 @@ if(GOFRESH_HAS_MUJOCO)
   target_link_libraries(generate_dataset PRIVATE gofresh_mujoco)
   gofresh_add_example(pusher pusher.cpp)
   target_link_libraries(pusher PRIVATE gofresh_mujoco)
+  gofresh_add_example(walker walker.cpp)
+  target_link_libraries(walker PRIVATE gofresh_mujoco)
 endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
@@ -29,6 +31,17 @@ if(GOFRESH_BUILD_TESTS)
       COMMAND generate_dataset --env pusher --episodes 8 --length 50 --out ${_work}/pusher)
     set_tests_properties(example_generate_dataset_pusher PROPERTIES
       PASS_REGULAR_EXPRESSION "8 episodes, 400 transitions")
+    add_test(NAME example_generate_dataset_walker
+      COMMAND generate_dataset --env walker --episodes 4 --length 50 --out ${_work}/walker)
+    set_tests_properties(example_generate_dataset_walker PROPERTIES
+      PASS_REGULAR_EXPRESSION "coverage lie_back .*coverage arabesque")
+    foreach(method gofresh her)
+      add_test(NAME example_walker_tiny_${method}
+        COMMAND walker --preset tiny --seed 1 --method ${method} --out ${_work}/walker_pipeline)
+      set_tests_properties(example_walker_tiny_${method} PROPERTIES
+        RESOURCE_LOCK walker_pipeline
+        PASS_REGULAR_EXPRESSION "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
+    endforeach()
     foreach(method gofresh her)
       add_test(NAME example_pusher_tiny_${method}
         COMMAND pusher --preset tiny --seed 1 --method ${method} --out ${_work}/pusher_pipeline)
@@ -93,4 +106,8 @@ if(GOFRESH_BUILD_TESTS)
     $<TARGET_FILE:umaze> compare ${_work}/missing.json)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
+endif()
+
+if(GOFRESH_BUILD_TESTS)
+  gofresh_passive_omp_waits()
 endif()

@@ -3,6 +3,10 @@
 //
 //   generate_dataset --env umaze --episodes 10000 --length 1000 --seed 0 --out data/umaze
 //   generate_dataset --env pusher --episodes 10000 --length 200 --out data/pusher  (MuJoCo)
+//   generate_dataset --env walker --episodes 1000 --length 1000 --out data/walker  (MuJoCo)
+//
+// For the walker it also reports, for each RoboYoga goal, how many states of the data are
+// within the success threshold of it.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -14,6 +18,7 @@
 
 #if defined(GOFRESH_HAS_MUJOCO)
 #include <gofresh/envs/mujoco/pusher.hpp>
+#include <gofresh/envs/mujoco/walker.hpp>
 #endif
 
 #include "cli.hpp"
@@ -28,7 +33,8 @@ int main(int argc, char** argv) {
     int threads = gofresh::num_threads();
     bool compress = false;
 #if defined(GOFRESH_HAS_MUJOCO)
-    app.add_option("--env", env, "environment")->check(CLI::IsMember({"umaze", "pusher"}));
+    app.add_option("--env", env, "environment")
+        ->check(CLI::IsMember({"umaze", "pusher", "walker"}));
 #else
     app.add_option("--env", env, "environment (pusher needs MuJoCo)")
         ->check(CLI::IsMember({"umaze"}));
@@ -60,6 +66,10 @@ int main(int argc, char** argv) {
       data = gofresh::mujoco::generate_pusher_dataset(
           {.episodes = config.episodes, .length = length.value_or(200), .seed = config.seed},
           progress);
+    if (env == "walker")
+      data = gofresh::mujoco::generate_walker_dataset(
+          {.episodes = config.episodes, .length = length.value_or(1000), .seed = config.seed},
+          progress);
 #endif
     if (env == "umaze") {
       config.length = length.value_or(1000);
@@ -67,6 +77,15 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
     gofresh::io::save_episode_directory(data, out, compress);
+#if defined(GOFRESH_HAS_MUJOCO)
+    if (env == "walker") {
+      const auto& goals = gofresh::mujoco::roboyoga_goals();
+      const auto counts = gofresh::mujoco::walker_goal_coverage(data, goals);
+      for (std::size_t g = 0; g < goals.size(); ++g)
+        std::printf("coverage %-10s %s (%lld states within 0.7)\n", goals[g].name.c_str(),
+                    counts[g] > 0 ? "yes" : "no ", static_cast<long long>(counts[g]));
+    }
+#endif
     std::fprintf(stderr, "generate_dataset: %lld episodes, %lld transitions in %.1f s\n",
                  static_cast<long long>(data.num_episodes()),
                  static_cast<long long>(data.num_transitions()), elapsed());

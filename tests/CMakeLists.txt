@@ -121,3 +121,5 @@ if(GOFRESH_INSTALL AND NOT GOFRESH_SANITIZE)
   endforeach()
   set_tests_properties(consumer_find_package PROPERTIES FIXTURES_REQUIRED gofresh_installed)
 endif()
+
+gofresh_passive_omp_waits()

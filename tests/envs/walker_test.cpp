@@ -93,3 +93,47 @@ TEST_CASE("Walker: random starts within the joint ranges; falls; deterministic s
   u(2) = NAN;
   CHECK_THROWS_WITH(a.step(u), Catch::Contains("non-finite"));
 }
+
+TEST_CASE("Walker dataset: physics states, floor starts, coverage of the goals", "[envs][walker]") {
+  const auto data = gofresh::mujoco::generate_walker_dataset(
+      {.episodes = 4, .length = 30, .seed = 3, .floor_start_ratio = 1.0});
+  REQUIRE(data.num_episodes() == 4);
+  CHECK(data.sim_dim() == 18);
+  // The simulator state's qpos reproduces the observation.
+  const Index s = data.state_index(2, 10);
+  WalkerPose q{};
+  for (std::size_t i = 0; i < 9; ++i)
+    q[i] = static_cast<double>(data.sim_states()(static_cast<Index>(i), s));
+  const auto obs = Walker::observation_of<double>(q);
+  for (Index i = 0; i < 15; ++i)
+    CHECK(obs(i) == Approx(static_cast<double>(data.observation(s)(i))).margin(1e-4));
+  // Floor starts begin low (lowest point 1 cm above the floor), not at 1.3.
+  CHECK(data.observation(data.state_index(0, 0))(14) < 1.3f);
+  const auto again = gofresh::mujoco::generate_walker_dataset(
+      {.episodes = 4, .length = 30, .seed = 3, .floor_start_ratio = 1.0});
+  CHECK(again.observations() == data.observations());
+  // Coverage counts states near each goal; a dataset holding a goal pose counts it.
+  gofresh::EpisodeDataset pose_data(24, 6, 18);
+  gofresh::Matrix<float> o(24, 2), a = gofresh::Matrix<float>::Zero(6, 1), sim(18, 2);
+  sim.setZero();
+  const auto& goals = gofresh::mujoco::roboyoga_goals();
+  for (Index i = 0; i < 9; ++i)
+    sim(i, 1) = static_cast<float>(goals[3].qpos[static_cast<std::size_t>(i)]);
+  o.col(0) = Walker::observation_of<float>(WalkerPose{});
+  o.col(1) = Walker::observation_of<float>(goals[3].qpos);
+  pose_data.add_episode(o, a, sim);
+  const auto counts = gofresh::mujoco::walker_goal_coverage(pose_data, goals);
+  CHECK(counts[3] == 1);
+  CHECK(counts[0] == 0);
+  CHECK_THROWS_WITH(gofresh::mujoco::walker_goal_coverage(gofresh::EpisodeDataset(24, 6), goals),
+                    Catch::Contains("simulator state"));
+}
+
+TEST_CASE("read_walker_goals: named qpos columns", "[envs][walker]") {
+  const auto goals = gofresh::mujoco::read_walker_goals(GOFRESH_TEST_DATA_DIR "/walker_goals.csv");
+  REQUIRE(goals.size() == 2);
+  CHECK(goals[0].name == "crouch");
+  CHECK(goals[1].qpos[4] == -1.2);
+  CHECK_THROWS_WITH(gofresh::mujoco::read_walker_goals(GOFRESH_TEST_DATA_DIR "/pusher_goals.csv"),
+                    Catch::Contains("pusher_goals.csv") && Catch::Contains("'rootz'"));
+}

@@ -342,8 +342,8 @@ struct UMazeDatasetConfig {
   GOFRESH_EXPECTS(config.length >= 1,
                   cat("UMazeDatasetConfig: length must be >= 1, got ", config.length));
   return collect_episodes(
-      PointUMaze::kObsDim, PointUMaze::kActDim, config.episodes, config.length, config.seed,
-      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a) {
+      {PointUMaze::kObsDim, PointUMaze::kActDim}, config.episodes, config.length, config.seed,
+      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a, Matrix<float>&) {
         PointUMaze env;
         const Point2 start = UMaze::sample_valid_point(rng);
         env.reset_to({start.x, start.y, uniform(rng, -std::numbers::pi, std::numbers::pi)});

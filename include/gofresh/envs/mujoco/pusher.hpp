@@ -256,8 +256,8 @@ struct PusherDatasetConfig {
   GOFRESH_EXPECTS(config.length >= 1,
                   cat("PusherDatasetConfig: length must be >= 1, got ", config.length));
   return collect_episodes(
-      Pusher::kObsDim, Pusher::kActDim, config.episodes, config.length, config.seed,
-      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a) {
+      {Pusher::kObsDim, Pusher::kActDim}, config.episodes, config.length, config.seed,
+      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a, Matrix<float>&) {
         Pusher env;
         o.col(0) = env.observation<float>();
         for (Index t = 0; t < config.length; ++t) {

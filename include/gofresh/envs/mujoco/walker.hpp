@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -14,9 +16,12 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/data/collect.hpp"
 #include "gofresh/envs/mujoco/handles.hpp"
+#include "gofresh/io/csv.hpp"
 #include "gofresh/rl/concepts.hpp"
 
 namespace gofresh::mujoco {
@@ -173,6 +178,26 @@ class Walker {
     mj_forward(m, data_.get());
   }
 
+  /// A random pose resting just above the floor: hinges as reset(), then the torso height set
+  /// so that the lowest point of the body is 1 cm above the floor. Starts lying, kneeling or
+  /// sitting that a fall from the standard start rarely reaches.
+  void reset_near_floor(Rng& rng) {
+    reset(rng);
+    const mjModel* m = model()->get();
+    double lowest = INFINITY;
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_type[g] != mjGEOM_CAPSULE) continue;
+      // A capsule's lowest point: its centre minus the half-length along its (unit) axis's
+      // vertical component, minus the radius.
+      const double axis_z = data_->geom_xmat[9 * g + 8];
+      lowest =
+          std::min(lowest, data_->geom_xpos[3 * g + 2] -
+                               std::abs(axis_z) * m->geom_size[3 * g + 1] - m->geom_size[3 * g]);
+    }
+    data_->qpos[0] += 0.01 - lowest;
+    mj_forward(m, data_.get());
+  }
+
   /// Places the walker in a pose at rest (no simulation).
   void set_pose(const WalkerPose& q) {
     mj_resetData(model()->get(), data_.get());
@@ -192,6 +217,9 @@ class Walker {
       data_->ctrl[i] = std::clamp(v, -1.0, 1.0);
     }
     for (int k = 0; k < repeat_ * kPhysicsPerControl; ++k) mj_step(model()->get(), data_.get());
+    // mj_step leaves the kinematics of the state before its last integration: bring them up
+    // to date so the observation describes qpos (as the control suite's step does).
+    mj_kinematics(model()->get(), data_.get());
   }
 
   [[nodiscard]] WalkerPose pose() const {
@@ -281,5 +309,116 @@ class WalkerGoalEnv {
 };
 
 static_assert(GoalEnvironment<WalkerGoalEnv>);
+
+/// Reads walker goals from a CSV file with a header and the qpos columns rootz, rootx, rooty,
+/// right_hip, right_knee, right_ankle, left_hip, left_knee, left_ankle, and optionally `name`
+/// (other columns are ignored); unnamed goals are called goal0, goal1, ...
+/// @throws IoError naming the file, line and column of a missing or bad value.
+[[nodiscard]] inline std::vector<WalkerGoal> read_walker_goals(const std::filesystem::path& path) {
+  const io::CsvTable table = io::read_csv(path);
+  static constexpr std::array<const char*, 9> kColumns = {"rootz",     "rootx",      "rooty",
+                                                          "right_hip", "right_knee", "right_ankle",
+                                                          "left_hip",  "left_knee",  "left_ankle"};
+  std::array<Index, 9> cols{};
+  for (std::size_t i = 0; i < 9; ++i) cols[i] = table.column(kColumns[i]);
+  const Index name = table.find_column("name");
+  if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
+  std::vector<WalkerGoal> goals;
+  for (Index r = 0; r < table.num_rows(); ++r) {
+    WalkerGoal g{name >= 0 ? table.cell(r, name) : cat("goal", r), {}};
+    for (std::size_t i = 0; i < 9; ++i) g.qpos[i] = table.number(r, cols[i]);
+    goals.push_back(std::move(g));
+  }
+  return goals;
+}
+
+/// Settings of the walker exploration data. The reference trains on ExORL's walker/proto
+/// buffer, which cannot be obtained here; this collects data at 1 control step per action,
+/// with temporally correlated action noise (an Ornstein-Uhlenbeck process, which swings the
+/// limbs through their ranges where independent uniform actions mostly jitter) and a share of
+/// episodes that start from random poses resting on the floor (so lying, kneeling and sitting
+/// poses are visited, not only what a fall from the standard start reaches).
+struct WalkerDatasetConfig {
+  Index episodes = 10000;
+  Index length = 1000;  ///< transitions (control steps) per episode
+  std::uint64_t seed = 0;
+  double noise_theta = 0.15;       ///< mean reversion of the action noise per step
+  double noise_sigma = 0.3;        ///< scale of the noise increments per step
+  double floor_start_ratio = 0.5;  ///< fraction of episodes that start from reset_near_floor()
+};
+
+/// The walker dataset: observations (24-D), actions (6-D) and simulator states (qpos then
+/// qvel, 18 values, as ExORL's `physics`), from episode streams split(e) of Rng(seed).
+/// @throws std::invalid_argument for invalid settings.
+[[nodiscard]] inline EpisodeDataset generate_walker_dataset(
+    const WalkerDatasetConfig& c, const std::function<void(Index, Index)>& progress = {}) {
+  GOFRESH_EXPECTS(c.episodes >= 1,
+                  cat("WalkerDatasetConfig: episodes must be >= 1, got ", c.episodes));
+  GOFRESH_EXPECTS(c.length >= 1, cat("WalkerDatasetConfig: length must be >= 1, got ", c.length));
+  GOFRESH_EXPECTS(c.noise_theta >= 0 && c.noise_theta <= 1,
+                  cat("WalkerDatasetConfig: noise_theta must be in [0, 1], got ", c.noise_theta));
+  GOFRESH_EXPECTS(c.noise_sigma >= 0,
+                  cat("WalkerDatasetConfig: noise_sigma must be >= 0, got ", c.noise_sigma));
+  GOFRESH_EXPECTS(
+      c.floor_start_ratio >= 0 && c.floor_start_ratio <= 1,
+      cat("WalkerDatasetConfig: floor_start_ratio must be in [0, 1], got ", c.floor_start_ratio));
+  return collect_episodes(
+      {Walker::kObsDim, Walker::kActDim, 18}, c.episodes, c.length, c.seed,
+      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a, Matrix<float>& sim) {
+        Walker env(1);
+        if (bernoulli(rng, c.floor_start_ratio))
+          env.reset_near_floor(rng);
+        else
+          env.reset(rng);
+        auto record = [&](Index t) {
+          o.col(t) = env.observation<float>();
+          for (Index i = 0; i < 9; ++i) {
+            sim(i, t) = static_cast<float>(env.data()->qpos[i]);
+            sim(9 + i, t) = static_cast<float>(env.data()->qvel[i]);
+          }
+        };
+        Vector<double> u(Walker::kActDim);
+        for (Index i = 0; i < u.size(); ++i) u(i) = uniform(rng, -1.0, 1.0);
+        record(0);
+        for (Index t = 0; t < c.length; ++t) {
+          for (Index i = 0; i < u.size(); ++i)
+            u(i) = std::clamp(u(i) - c.noise_theta * u(i) + c.noise_sigma * normal(rng), -1.0, 1.0);
+          a.col(t) = u.cast<float>();
+          env.step(u);
+          record(t + 1);
+        }
+      },
+      progress);
+}
+
+/// For each goal, how many dataset states are within `threshold` of it by the RoboYoga pose
+/// distance, read from the simulator states (the first 9 entries are qpos).
+/// @throws std::invalid_argument if the dataset has no simulator states.
+[[nodiscard]] inline std::vector<Index> walker_goal_coverage(const EpisodeDataset& data,
+                                                             const std::vector<WalkerGoal>& goals,
+                                                             double threshold = 0.7) {
+  GOFRESH_EXPECTS(data.sim_dim() >= 9, cat("walker_goal_coverage: the dataset has ", data.sim_dim(),
+                                           " simulator state entries, needs qpos (9)"));
+  constexpr Index kChunk = 1 << 14;
+  const Index n = data.num_states();
+  const Index chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::vector<Index>> parts(static_cast<std::size_t>(chunks),
+                                        std::vector<Index>(goals.size(), 0));
+  const auto sims = data.sim_states();
+  parallel_for_chunks(n, kChunk, [&](Index c, Index b, Index e) {
+    for (Index s = b; s < e; ++s) {
+      WalkerPose q{};
+      for (std::size_t i = 0; i < 9; ++i)
+        q[i] = static_cast<double>(sims(static_cast<Index>(i), s));
+      for (std::size_t g = 0; g < goals.size(); ++g)
+        if (walker_pose_distance(q, goals[g].qpos) < threshold)
+          ++parts[static_cast<std::size_t>(c)][g];
+    }
+  });
+  std::vector<Index> counts(goals.size(), 0);
+  for (const auto& p : parts)
+    for (std::size_t g = 0; g < goals.size(); ++g) counts[g] += p[g];
+  return counts;
+}
 
 }  // namespace gofresh::mujoco

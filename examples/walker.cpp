@@ -1,0 +1,103 @@
+// walker: the GO-FRESH pipeline on the RoboYoga walker (MuJoCo).
+//
+//   walker [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
+//          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
+//          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
+//   walker compare RESULTS.json... [--picture FILE]
+//
+// The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
+// walker settings: tau_reach 2, the larger RNet (128 features, 4 comparator layers) on the
+// first 15 observation entries, a graph of up to 10,000 nodes, and evaluation on the 12
+// RoboYoga goals (or a CSV of qpos columns) with actions repeated for 2 control steps, 500
+// policy steps. Without --data it collects exploration data (generate_dataset --env walker
+// explains how); ExORL's walker/proto episodes can be given with --data. results.json has the
+// per-goal results under eval.goals.<name>.
+#include <CLI/CLI.hpp>
+
+#include <gofresh/envs/mujoco/walker.hpp>
+
+#include "cli.hpp"
+#include "pipeline.hpp"
+
+namespace {
+
+using gofresh::examples::Preset;
+using nlohmann::json;
+
+// paper: the reference's walker settings (gofresh-reference.md section 3.3) on 10,000
+// collected episodes in place of ExORL's 10M steps. small: 200 episodes and 100k updates at
+// batch 256. tiny: a smoke run.
+Preset preset(const std::string& name) {
+  if (name == "paper")
+    return {10000,
+            1000,
+            {.lr = 3e-4, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            {.capacity = 10000},
+            {.epochs = 1001, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 20},
+            1000000,
+            500};
+  if (name == "small")
+    return {200,
+            1000,
+            {.lr = 3e-4, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
+            {.capacity = 10000},
+            {.epochs = 100, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 25},
+            1000000,
+            240};
+  return {20,
+          100,
+          {.lr = 3e-4, .epochs = 1, .train_pairs = 5000, .val_pairs = 1000},
+          {.capacity = 200},
+          {.epochs = 2, .updates_per_epoch = 10, .batch_size = 128, .eval_interval = 1},
+          20000,
+          12};
+}
+
+void report(const json& results) {
+  for (const auto& [name, g] : results["eval"]["goals"].items())
+    std::printf("%-10s final success %.3f  distance %.3f  (%lld episodes)\n", name.c_str(),
+                g["final"]["success"].get<double>(), g["final"]["distance"].get<double>(),
+                g["episodes"].get<long long>());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return gofresh::examples::run_main("walker", [&] {
+    CLI::App app{"GO-FRESH on the RoboYoga walker"};
+    gofresh::examples::PipelineOptions o;
+    o.out = "out/walker";
+    gofresh::examples::add_pipeline_options(
+        app, o, "evaluation goals: CSV with a header, qpos columns rootz .. left_ankle, name");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    const gofresh::examples::EnvironmentSpec<gofresh::mujoco::WalkerGoalEnv> spec{
+        .program = "walker",
+        .groups_key = "goals",
+        .group_label = "goal",
+        .rnet = gofresh::RNetConfig::walker(),
+        .tau_reach = 2,
+        .preset = preset,
+        // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+        .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 0.01, .lr = 3e-4},
+                  .ours = {.reward_scale = 0.5, .rnet_weight = 1.0},
+                  .baseline_sac = {.gamma = 0.99, .alpha = 0.001, .lr = 1e-4},
+                  .baseline = {.reward_scale = 10.0}},
+        .generate =
+            [](const Preset& p, std::uint64_t seed) {
+              return gofresh::mujoco::generate_walker_dataset(
+                  {.episodes = p.episodes, .length = p.length, .seed = seed});
+            },
+        .pictures = {},
+        .report = report};
+    if (o.compare->parsed()) return gofresh::examples::run_compare(spec, o);
+    const gofresh::mujoco::WalkerGoalEnv env =
+        o.eval_goals.empty()
+            ? gofresh::mujoco::WalkerGoalEnv()
+            : gofresh::mujoco::WalkerGoalEnv(gofresh::mujoco::read_walker_goals(o.eval_goals));
+    return gofresh::examples::run_pipeline(spec, o, env);
+  });
+}
