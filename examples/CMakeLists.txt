@@ -35,19 +35,16 @@ if(GOFRESH_BUILD_TESTS)
       COMMAND generate_dataset --env walker --episodes 4 --length 50 --out ${_work}/walker)
     set_tests_properties(example_generate_dataset_walker PROPERTIES
       PASS_REGULAR_EXPRESSION "coverage lie_back .*coverage arabesque")
-    foreach(method gofresh her)
-      add_test(NAME example_walker_tiny_${method}
-        COMMAND walker --preset tiny --seed 1 --method ${method} --out ${_work}/walker_pipeline)
-      set_tests_properties(example_walker_tiny_${method} PROPERTIES
-        RESOURCE_LOCK walker_pipeline
-        PASS_REGULAR_EXPRESSION "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
-    endforeach()
-    foreach(method gofresh her)
-      add_test(NAME example_pusher_tiny_${method}
-        COMMAND pusher --preset tiny --seed 1 --method ${method} --out ${_work}/pusher_pipeline)
-      set_tests_properties(example_pusher_tiny_${method} PROPERTIES
-        RESOURCE_LOCK pusher_pipeline
-        PASS_REGULAR_EXPRESSION "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")
+    # The MuJoCo pipelines on their tiny presets; each prints its own summary line.
+    set(_walker_output "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
+    set(_pusher_output "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")
+    foreach(program walker pusher)
+      foreach(method gofresh her)
+        add_test(NAME example_${program}_tiny_${method} COMMAND ${program} --preset tiny --seed 1
+          --method ${method} --out ${_work}/${program}_pipeline)
+        set_tests_properties(example_${program}_tiny_${method} PROPERTIES
+          RESOURCE_LOCK ${program}_pipeline PASS_REGULAR_EXPRESSION "${_${program}_output}")
+      endforeach()
     endforeach()
   endif()
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
