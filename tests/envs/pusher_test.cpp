@@ -3,6 +3,7 @@
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/mujoco/handles.hpp>
 #include <gofresh/envs/mujoco/pusher.hpp>
+#include <gofresh/rl/evaluation.hpp>
 
 using gofresh::Vector;
 using gofresh::mujoco::Pusher;
@@ -144,4 +145,18 @@ TEST_CASE("read_pusher_goals: named columns; errors name the file", "[envs][push
   CHECK(goals[1][2] == 0.1);
   CHECK_THROWS_WITH(gofresh::mujoco::read_pusher_goals(GOFRESH_TEST_DATA_DIR "/npz/savez.npz"),
                     Catch::Contains("savez.npz"));
+}
+
+TEST_CASE("PusherGoalEnv: evaluation averages its own metrics", "[envs][pusher]") {
+  const gofresh::mujoco::PusherGoalEnv env;
+  auto idle = [](const gofresh::Matrix<float>& obs, const gofresh::Matrix<float>&) {
+    return gofresh::Matrix<float>(gofresh::Matrix<float>::Zero(2, obs.cols()));
+  };
+  const auto r = gofresh::evaluate(env, idle, {.episodes = 20, .seed = 4, .max_steps = 3});
+  REQUIRE(r.overall.metrics.size() == 3);
+  // The puck never moves, so its distance is the oracle distance, averaged the same way.
+  CHECK(r.overall.metrics.at("puck_distance") == Approx(r.overall.final_distance));
+  CHECK(r.overall.metrics.at("average_distance") ==
+        Approx(0.5 * (r.overall.metrics.at("hand_distance") + r.overall.final_distance)));
+  CHECK(r.episodes[0].metrics.size() == 3);
 }
