@@ -93,6 +93,8 @@ void with_relabeler(Method method, const EpisodeDataset& data, const Reachabilit
     case Method::kGoFresh:
     case Method::kRNetOnly:
     case Method::kUndirected: {
+      GOFRESH_EXPECTS(graph != nullptr && model != nullptr && embeddings != nullptr,
+                      cat(method_name(method), " needs the graph, the RNet and the embeddings"));
       GoFreshRelabeler<Model> r(data, *graph, *model, *embeddings, settings.gofresh);
       body(r);
       return;

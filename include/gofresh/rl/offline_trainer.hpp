@@ -73,7 +73,9 @@ class OfflineTrainer {
   [[nodiscard]] const OfflineTrainerConfig& config() const noexcept { return config_; }
   /// The next epoch to run.
   [[nodiscard]] Index epoch() const noexcept { return epoch_; }
+  /// Whether every epoch has run.
   [[nodiscard]] bool done() const noexcept { return epoch_ >= config_.epochs; }
+  /// Whether epoch `e` ends with an evaluation.
   [[nodiscard]] bool evaluates(Index e) const noexcept {
     return e == config_.epochs - 1 || (config_.eval_interval > 0 && e % config_.eval_interval == 0);
   }

@@ -219,7 +219,8 @@ class SAC {
     out.write_rng(rng_);
   }
 
-  /// Restores what save() wrote into an agent built with the same architecture.
+  /// Restores what save() wrote into an agent built with the same architecture. On error the
+  /// agent is left partly loaded: load into a fresh agent and discard it if this throws.
   /// @throws IoError naming what does not match.
   void load(ByteReader& in) {
     const auto updates = in.read<std::int64_t>("sac.updates");
