@@ -98,21 +98,9 @@ class OfflineTrainer {
     Rng batch_rng = base.split(2 * static_cast<std::uint64_t>(epoch_) + 1);
     for (Index u = 0; u < config_.updates_per_epoch; ++u) {
       buffer_->sample(batch_rng, config_.batch_size, batch_);
-      const SACMetrics m = agent_->update(batch_);
-      report.mean.critic_loss += m.critic_loss;
-      report.mean.actor_loss += m.actor_loss;
-      report.mean.alpha += m.alpha;
-      report.mean.q_mean += m.q_mean;
-      report.mean.log_prob += m.log_prob;
-      report.mean.target_mean += m.target_mean;
+      report.mean += agent_->update(batch_);
     }
-    const auto k = static_cast<double>(config_.updates_per_epoch);
-    report.mean.critic_loss /= k;
-    report.mean.actor_loss /= k;
-    report.mean.alpha /= k;
-    report.mean.q_mean /= k;
-    report.mean.log_prob /= k;
-    report.mean.target_mean /= k;
+    report.mean /= static_cast<double>(config_.updates_per_epoch);
     report.seconds_updates = seconds_since(start);
     if (evaluates(epoch_)) report.eval = evaluate(*agent_);
     ++epoch_;

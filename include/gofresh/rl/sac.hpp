@@ -60,6 +60,27 @@ struct SACMetrics {
   double q_mean = 0;       ///< mean of Q1 on the batch
   double log_prob = 0;     ///< mean log pi of the policy's actions
   double target_mean = 0;  ///< mean of the critic target y
+
+  /// Adds every field of `o` (to average over updates).
+  SACMetrics& operator+=(const SACMetrics& o) noexcept {
+    critic_loss += o.critic_loss;
+    actor_loss += o.actor_loss;
+    alpha += o.alpha;
+    q_mean += o.q_mean;
+    log_prob += o.log_prob;
+    target_mean += o.target_mean;
+    return *this;
+  }
+  /// Divides every field by `k`.
+  SACMetrics& operator/=(double k) noexcept {
+    critic_loss /= k;
+    actor_loss /= k;
+    alpha /= k;
+    q_mean /= k;
+    log_prob /= k;
+    target_mean /= k;
+    return *this;
+  }
 };
 
 /// Archive kind of SAC checkpoints.

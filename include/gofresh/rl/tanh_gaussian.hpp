@@ -19,6 +19,18 @@ struct TanhGaussianConfig {
   double epsilon = 1e-6;  ///< log(1 - tanh(u)^2 + epsilon) keeps the log-det finite at |a| = 1
 };
 
+namespace detail {
+
+// One action entry's log-density term: log N(u) with z = (u - mean) / sigma, minus the
+// squashing's log-det, log(1 - a^2 + epsilon) with a = tanh(u).
+template <Scalar S>
+S tanh_gaussian_term(S z, S log_std, S a, S epsilon) {
+  const S half_log_2pi = static_cast<S>(0.5 * std::log(2 * std::numbers::pi));
+  return -S(0.5) * z * z - log_std - half_log_2pi - std::log(S(1) - a * a + epsilon);
+}
+
+}  // namespace detail
+
 /// Log-density of a = tanh(u) under u ~ N(mean, exp(log_std)^2) (log_std already clamped),
 /// summed over action dimensions: sum_j log N(u_j) - log(1 - tanh(u_j)^2 + epsilon).
 /// Shapes: `act_dim x n` in, `1 x n` out.
@@ -28,15 +40,12 @@ template <Scalar S>
   GOFRESH_EXPECTS(mean.rows() == u.rows() && mean.cols() == u.cols() &&
                       log_std.rows() == u.rows() && log_std.cols() == u.cols(),
                   "tanh_gaussian_log_prob: mean, log_std and u must have the same shape");
-  const S half_log_2pi = static_cast<S>(0.5 * std::log(2 * std::numbers::pi));
   RowVector<S> out = RowVector<S>::Zero(u.cols());
   for (Index k = 0; k < u.cols(); ++k)
-    for (Index j = 0; j < u.rows(); ++j) {
-      const S z = (u(j, k) - mean(j, k)) / std::exp(log_std(j, k));
-      const S a = std::tanh(u(j, k));
-      out(k) += -S(0.5) * z * z - log_std(j, k) - half_log_2pi -
-                std::log(S(1) - a * a + static_cast<S>(epsilon));
-    }
+    for (Index j = 0; j < u.rows(); ++j)
+      out(k) +=
+          detail::tanh_gaussian_term((u(j, k) - mean(j, k)) / std::exp(log_std(j, k)),
+                                     log_std(j, k), std::tanh(u(j, k)), static_cast<S>(epsilon));
   return out;
 }
 
@@ -59,7 +68,6 @@ class TanhGaussianSample {
     const auto lo = static_cast<S>(config_.log_std_min);
     const auto hi = static_cast<S>(config_.log_std_max);
     const auto eps = static_cast<S>(config_.epsilon);
-    const S half_log_2pi = static_cast<S>(0.5 * std::log(2 * std::numbers::pi));
     noise_ = &noise;
     raw_log_std_ = &raw_log_std;
     log_std_.resize(noise.rows(), n);
@@ -77,11 +85,8 @@ class TanhGaussianSample {
       // Scalar loop: GCC 12 warns inside Eigen's AVX-512 packet log.
       for (Index k = c0; k < c0 + m; ++k) {
         S lp = 0;
-        for (Index j = 0; j < action_.rows(); ++j) {
-          const S a = action_(j, k);
-          const S z = noise(j, k);
-          lp += -S(0.5) * z * z - log_std_(j, k) - half_log_2pi - std::log(S(1) - a * a + eps);
-        }
+        for (Index j = 0; j < action_.rows(); ++j)
+          lp += detail::tanh_gaussian_term(noise(j, k), log_std_(j, k), action_(j, k), eps);
         log_prob_(k) = lp;
       }
     });
