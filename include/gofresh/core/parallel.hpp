@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/types.hpp"
 
 #if defined(_OPENMP)
@@ -38,15 +39,18 @@ inline void set_num_threads(int n) {
 }
 
 /// Calls `body(i)` for every i in [0, n), possibly in parallel. The first exception thrown by
-/// any call is rethrown on the calling thread after the loop.
+/// any call is rethrown on the calling thread after the loop. Every call runs under the calling
+/// thread's subnormal mode (see floating_point.hpp).
 template <class Body>
 void parallel_for(Index n, Body&& body) {
   std::exception_ptr error;
   std::mutex error_mutex;
+  const bool flush = flushes_denormals();
 #if defined(_OPENMP)
 #pragma omp parallel for schedule(dynamic, 1) if (n > 1)
 #endif
   for (Index i = 0; i < n; ++i) {
+    const ScopedFlushDenormals fp(flush);
     try {
       body(i);
     } catch (...) {

@@ -30,17 +30,20 @@ inline constexpr Index kBatchChunk = 256;
   return std::max<Index>(1, (cols + w - 1) / w);
 }
 
-/// Calls `body(chunk, first_col, num_cols)` for each chunk of a batch of `cols` columns.
+/// Calls `body(chunk, first_col, num_cols)` for each chunk of a batch of `cols` columns, under
+/// the calling thread's subnormal mode.
 template <class Body>
 void for_each_batch_chunk(Index cols, Body&& body) {
   const Index chunks = num_batch_chunks(cols);
   const Index w = batch_chunk(cols);
+  const bool flush = flushes_denormals();
   // Always open a team (no `if` clause): inside one Eigen evaluates products sequentially,
   // whose blocking then does not depend on the thread count.
 #if defined(_OPENMP)
 #pragma omp parallel for schedule(static)
 #endif
   for (Index c = 0; c < chunks; ++c) {
+    const ScopedFlushDenormals fp(flush);
     const Index begin = c * w;
     body(c, begin, std::min(cols, begin + w) - begin);
   }

@@ -10,6 +10,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/replay_buffer.hpp"
 #include "gofresh/nn/adam.hpp"
@@ -35,6 +36,10 @@ struct SACConfig {
   /// they write the buffer, as the reference does, so this stays 1 for them.
   double reward_scale = 1.0;
   std::uint64_t seed = 0;  ///< stream of the policy noise
+  /// Flush subnormal floats to zero during update() (see floating_point.hpp). Once the
+  /// critic's gradients become tiny, Adam's second moments turn subnormal and updates run
+  /// about 1.5x slower without it. Off reproduces IEEE arithmetic exactly.
+  bool flush_denormals = true;
 
   /// @throws std::invalid_argument naming the first invalid field.
   void validate() const {
@@ -152,6 +157,7 @@ class SAC {
   /// One gradient update of critic, actor (and alpha), then the target.
   /// @throws std::invalid_argument if the batch's shapes disagree.
   SACMetrics update(const TransitionBatch<S>& b) {
+    const ScopedFlushDenormals fp(config_.flush_denormals);
     const Index n = b.obs.cols();
     GOFRESH_EXPECTS(n > 0, "SAC::update: empty batch");
     GOFRESH_EXPECTS(b.next_obs.cols() == n && b.goal.cols() == n && b.action.cols() == n &&
