@@ -2,7 +2,9 @@
 // comparator layer precomputed per node, fused add-ReLU-FMA kernel) against the plain path
 // (the folded comparator run on the concatenated pair for every state-node pair), in the same
 // binary. Counters are state-node pairs per second over both directions; their ratio is the
-// speed-up.
+// speed-up. BM_NearestCandidates adds the restriction to the K nodes nearest in embedding space
+// (GraphBuilderConfig::nearest_candidates), whose cost is one distance row and a k-smallest
+// scan per state.
 #include <benchmark/benchmark.h>
 
 #include "graph_fixtures.hpp"
@@ -12,6 +14,13 @@ namespace {
 using gofresh::Index;
 using gofresh::Matrix;
 
+// State-node pairs scored per second, both directions.
+void count_pairs(benchmark::State& state, const Matrix<float>& emb, const Matrix<float>& nodes) {
+  state.counters["pairs/s"] =
+      benchmark::Counter(2.0 * static_cast<double>(state.iterations() * emb.cols() * nodes.cols()),
+                         benchmark::Counter::kIsRate);
+}
+
 void BM_NearestFast(benchmark::State& state) {
   gofresh::set_num_threads(2);
   const auto& model = gofresh::bench::maze_rnet();
@@ -19,13 +28,27 @@ void BM_NearestFast(benchmark::State& state) {
   const Matrix<float> nodes = gofresh::bench::spread_nodes(emb, state.range(1));
   for (auto _ : state)
     benchmark::DoNotOptimize(gofresh::nearest_nodes(model, emb, nodes).out.data());
-  state.counters["pairs/s"] =
-      benchmark::Counter(2.0 * static_cast<double>(state.iterations() * emb.cols() * nodes.cols()),
-                         benchmark::Counter::kIsRate);
+  count_pairs(state, emb, nodes);
 }
 BENCHMARK(BM_NearestFast)
     ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {100, 1000, 10000}})
     ->ArgNames({"states", "nodes"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_NearestCandidates(benchmark::State& state) {
+  gofresh::set_num_threads(2);
+  const auto& model = gofresh::bench::maze_rnet();
+  const auto& emb = gofresh::bench::umaze_embeddings(state.range(0));
+  const Matrix<float> nodes = gofresh::bench::spread_nodes(emb, state.range(1));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        gofresh::nearest_nodes(model, emb, nodes, true, state.range(2)).out.data());
+  count_pairs(state, emb, nodes);
+}
+BENCHMARK(BM_NearestCandidates)
+    ->ArgsProduct({{100000, 1000000}, {1000}, {8, 32}})
+    ->ArgNames({"states", "nodes", "k"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -49,9 +72,7 @@ void BM_NearestPlain(benchmark::State& state) {
     });
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["pairs/s"] =
-      benchmark::Counter(2.0 * static_cast<double>(state.iterations() * emb.cols() * nodes.cols()),
-                         benchmark::Counter::kIsRate);
+  count_pairs(state, emb, nodes);
 }
 BENCHMARK(BM_NearestPlain)
     ->ArgsProduct({{10000, 100000}, {100, 1000}})

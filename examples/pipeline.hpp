@@ -106,7 +106,8 @@ inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::p
                     {"capacity", config.capacity},
                     {"node_ratio", config.node_ratio},
                     {"edge_ratio", config.edge_ratio},
-                    {"directed", config.directed}};
+                    {"directed", config.directed},
+                    {"nearest_candidates", config.nearest_candidates}};
   const fs::path path = out / ("graph" + suffix + ".bin");
   const fs::path meta = out / ("graph" + suffix + ".json");
   ReachabilityGraph graph;
@@ -127,6 +128,7 @@ inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::p
   results["graph"] = {{"num_nodes", graph.num_nodes()},
                       {"num_edges", graph.graph.num_edges()},
                       {"directed", config.directed},
+                      {"nearest_candidates", config.nearest_candidates},
                       {"states_scanned", st.states_scanned},
                       {"nodes_replaced", st.nodes_replaced},
                       {"transitions_used", st.transitions_used},
@@ -196,7 +198,7 @@ struct PipelineOptions {
   std::string method = "gofresh";
   std::string data_dir;
   std::string eval_goals;
-  std::optional<Index> episodes, length, rnet_epochs, policy_epochs;
+  std::optional<Index> episodes, length, rnet_epochs, policy_epochs, nearest_candidates;
   std::uint64_t seed = 0;
   int threads = num_threads();
   std::string out;
@@ -218,6 +220,10 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
       ->check(CLI::PositiveNumber);
   app.add_option("--epochs", o.policy_epochs, "override the preset's policy epochs")
       ->check(CLI::PositiveNumber);
+  app.add_option("--nearest-candidates", o.nearest_candidates,
+                 "graph: NN_out/NN_in over the K nodes nearest in embedding space "
+                 "(default 0: all nodes, the paper's rule)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--eval-goals", o.eval_goals, goals_help);
   app.add_option("--seed", o.seed, "random seed");
   app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
@@ -281,6 +287,10 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                        {"seed", o.seed},     {"threads", o.threads},
                        {"data", o.data_dir}, {"episodes", p.episodes},
                        {"length", p.length}, {"eval_goals", o.eval_goals}};
+  if (o.nearest_candidates) {
+    p.graph.nearest_candidates = *o.nearest_candidates;
+    results["config"]["nearest_candidates"] = *o.nearest_candidates;  // the policy depends on it
+  }
   const fs::path method_dir = out / o.method;
   const fs::path results_path =
       o.stop_after == "policy" ? method_dir / "results.json" : out / "results.json";
@@ -330,7 +340,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   const bool directed = method != Method::kUndirected;
   json data_key = o.data_dir.empty() ? json(run_config) : json(o.data_dir);
   if (data_key.is_object())
-    for (const char* k : {"method", "eval_goals"}) data_key.erase(k);
+    for (const char* k : {"method", "eval_goals", "nearest_candidates"}) data_key.erase(k);
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
                                     {.tau_reach = spec.tau_reach, .symmetric = !directed}, p.rnet,
                                     directed ? "" : "-symmetric", results);

@@ -3,6 +3,7 @@
 //   umaze [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
 //         [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //         [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
+//         [--nearest-candidates K]
 //   umaze compare RESULTS.json... [--picture FILE]
 //
 // Stages: the dataset (generated, or loaded with --data), the reachability network, the graph

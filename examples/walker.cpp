@@ -3,6 +3,7 @@
 //   walker [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
 //          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
+//          [--nearest-candidates K]
 //   walker compare RESULTS.json... [--picture FILE]
 //
 // The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's

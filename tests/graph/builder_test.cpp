@@ -9,6 +9,8 @@
 #include "support/temp_dir.hpp"
 #include "support/toy_data.hpp"
 
+#include <algorithm>
+
 using gofresh::Direction;
 using gofresh::EpisodeDataset;
 using gofresh::Index;
@@ -117,6 +119,59 @@ TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[gr
   CHECK(g.graph_distance(0, 0) == g.paths.hops(g.nn_out[0], g.nn_in[0]));
 }
 
+TEST_CASE("nearest_nodes: candidates restrict the argmax to the K nearest embeddings",
+          "[graph][builder]") {
+  // Integer embeddings: distances are exact, so ties at the K-th distance are common and all of
+  // them are candidates. The drifting model's argmax is not the nearest node, so the
+  // restriction matters.
+  const DriftModel model;
+  gofresh::Rng rng(12);
+  auto grid = [&](Index cols) {
+    Matrix<float> m(2, cols);
+    for (Index i = 0; i < m.size(); ++i)
+      m.data()[i] = static_cast<float>(gofresh::uniform_int(rng, -5, 5));
+    return m;
+  };
+  const Matrix<float> states = grid(600);
+  const Matrix<float> nodes = grid(40);
+  const Index n = nodes.cols();
+  auto first_max = [](const RowVector<float>& v, const std::vector<bool>& allowed) {
+    Index best = -1;
+    for (Index j = 0; j < v.size(); ++j)
+      if (allowed[static_cast<std::size_t>(j)] && (best < 0 || v(j) > v(best))) best = j;
+    return static_cast<Vertex>(best);
+  };
+  for (const Index k : {Index{1}, Index{3}, Index{8}, n, n + 10}) {
+    gofresh::set_num_threads(1);
+    const auto one = gofresh::nearest_nodes(model, states, nodes, true, k);
+    gofresh::set_num_threads(2);
+    const auto two = gofresh::nearest_nodes(model, states, nodes, true, k);
+    CHECK(one.out == two.out);
+    CHECK(one.in == two.in);
+    for (Index s = 0; s < states.cols(); ++s) {
+      const RowVector<float> dist = (nodes.colwise() - states.col(s)).colwise().squaredNorm();
+      RowVector<float> sorted = dist;
+      std::sort(sorted.data(), sorted.data() + n);
+      const float radius = sorted(std::min(k, n) - 1);
+      std::vector<bool> allowed(static_cast<std::size_t>(n));
+      for (Index j = 0; j < n; ++j) allowed[static_cast<std::size_t>(j)] = dist(j) <= radius;
+      const Matrix<float> x = states.col(s).replicate(1, n);
+      INFO("k = " << k << ", state " << s);
+      REQUIRE(two.out[static_cast<std::size_t>(s)] == first_max(model.logits(x, nodes), allowed));
+      REQUIRE(two.in[static_cast<std::size_t>(s)] == first_max(model.logits(nodes, x), allowed));
+    }
+  }
+  // K >= the node count is the unrestricted argmax.
+  const auto all = gofresh::nearest_nodes(model, states, nodes);
+  const auto wide = gofresh::nearest_nodes(model, states, nodes, true, n);
+  CHECK(all.out == wide.out);
+  CHECK(all.in == wide.in);
+  CHECK_THROWS_WITH(gofresh::nearest_nodes(model, states, nodes, true, -1),
+                    Catch::Matchers::Contains("candidates"));
+  CHECK_THROWS_WITH((gofresh::GraphBuilderConfig{.nearest_candidates = -2}.validate()),
+                    Catch::Matchers::Contains("nearest_candidates"));
+}
+
 TEST_CASE("build_graph: the graph is joined into one component", "[graph][builder]") {
   // Two far-apart clusters of walks: no transition links them, so connection must.
   const DriftModel model;
@@ -202,14 +257,16 @@ std::array<double, 5> hops_from_start(const gofresh::ReachabilityGraph& g,
   return sum;
 }
 
-gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs) {
+gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs,
+                                       Index nearest_candidates) {
   gofresh::Rng rng(1);
   gofresh::SiameseRNet<float> net(gofresh::RNetConfig::maze(), rng);
   const gofresh::PairSampler sampler(data, {.tau_reach = 5});
   const auto history = gofresh::train_rnet(
       net, data, sampler, {.epochs = epochs, .train_pairs = pairs, .val_pairs = 20000, .seed = 1});
   REQUIRE(history.back().val_accuracy > 0.9);
-  return gofresh::build_graph(net.fold(), data, {.capacity = 1000});
+  return gofresh::build_graph(net.fold(), data,
+                              {.capacity = 1000, .nearest_candidates = nearest_candidates});
 }
 
 }  // namespace
@@ -219,12 +276,14 @@ TEST_CASE("build_graph on the U-maze with a trained RNet: coverage and room orde
   using gofresh::envs::UMaze;
   const auto data =
       gofresh::envs::generate_umaze_dataset({.episodes = 300, .length = 500, .seed = 1});
-  const auto g = umaze_graph(data, 6, 100000);
+  const auto g = umaze_graph(data, 6, 100000, 0);
   std::array<int, 5> per_room{};
   for (const auto& node : g.graph.nodes())
     ++per_room[static_cast<std::size_t>(UMaze::room_of(node.observation(0), node.observation(1)))];
   for (int r = 1; r <= 4; ++r) CHECK(per_room[static_cast<std::size_t>(r)] > 5);
-  // Along the U from the start: room 1, then 2, then 3.
+  // Along the U from the start: room 1, then 2, then 3; room 4 beyond room 1. At this size the
+  // shortcuts through the wall between rooms 1 and 4 keep room 4 short of room 3 (see the
+  // next test for the full U).
   const auto hops = hops_from_start(g, data);
   INFO("mean hops from the start to rooms 1-4: " << hops[1] << " " << hops[2] << " " << hops[3]
                                                  << " " << hops[4]);
@@ -233,17 +292,20 @@ TEST_CASE("build_graph on the U-maze with a trained RNet: coverage and room orde
   CHECK(hops[4] > hops[1]);
 }
 
-// The full criterion, room 4 beyond room 2, at the paper's data size and RNet budget. It does
-// not hold yet: the RNet over-estimates reachability across the wall between rooms 1 and 4
-// (out-of-distribution states inside the wall), which both suppresses nodes along that wall
-// and makes nearest-node assignments cross it, so the graph gets 1 <-> 4 shortcut edges.
-// Slow (several minutes); run with `graph_test "[slow]"`.
-TEST_CASE("build_graph on the paper's U-maze data: room 4 is beyond room 2", "[.slow][umaze]") {
+// At the paper's data size and RNet budget. With the paper's argmax over all nodes
+// (nearest_candidates = 0) the trained comparator scores 0.2% of the states as reaching a
+// node in another room, and the resulting shortcut edges put room 4 about as close to the
+// start as room 2 (mean hops 3.6 / 4.2 / 3.4 to rooms 2 / 3 / 4); with the argmax over the 8
+// nodes nearest in embedding space the graph has no edge between non-adjacent rooms and
+// follows the U (6.0 / 8.4 / 11.2). Slow (several minutes); run with `graph_test "[slow]"`.
+TEST_CASE("build_graph on the paper's U-maze data: the graph follows the U", "[.slow][umaze]") {
   const auto data =
       gofresh::envs::generate_umaze_dataset({.episodes = 10000, .length = 1000, .seed = 1});
-  const auto g = umaze_graph(data, 100, 500000);
+  const auto g = umaze_graph(data, 100, 500000, 8);
   const auto hops = hops_from_start(g, data);
   INFO("mean hops from the start to rooms 1-4: " << hops[1] << " " << hops[2] << " " << hops[3]
                                                  << " " << hops[4]);
-  CHECK(hops[4] > hops[2]);
+  CHECK(hops[2] > hops[1]);
+  CHECK(hops[3] > hops[2]);
+  CHECK(hops[4] > hops[3]);
 }

@@ -43,7 +43,12 @@ struct GraphBuilderConfig {
   double edge_ratio = 1.0;  ///< fraction of transitions that create edges
   double threshold = 0.0;   ///< a node is "close" if its logit exceeds this (0 = sigmoid 0.5)
   bool directed = true;     ///< false: the undirected ablation (NN_in = NN_out, two-way edges)
-  std::uint64_t seed = 0;   ///< subsampling and replacement draws
+  /// 0 (the paper's and the reference's rule): NN_out and NN_in are the argmax of R over all
+  /// nodes. K > 0: the argmax over the K nodes nearest to the state in embedding space
+  /// (Euclidean), which guards against a comparator that scores some distant pairs as
+  /// reachable (see nearest_nodes).
+  Index nearest_candidates = 0;
+  std::uint64_t seed = 0;  ///< subsampling and replacement draws
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -53,6 +58,9 @@ struct GraphBuilderConfig {
                     cat("GraphBuilderConfig: node_ratio must be in (0, 1], got ", node_ratio));
     GOFRESH_EXPECTS(edge_ratio > 0 && edge_ratio <= 1,
                     cat("GraphBuilderConfig: edge_ratio must be in (0, 1], got ", edge_ratio));
+    GOFRESH_EXPECTS(
+        nearest_candidates >= 0,
+        cat("GraphBuilderConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
   }
 };
 
@@ -61,6 +69,23 @@ namespace detail {
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The k-th smallest entry of v (1 <= k <= size): one pass keeping the k smallest sorted, which
+// for k << size rejects most entries with one comparison.
+template <class S>
+S kth_smallest(const Vector<S>& v, Index k, std::vector<S>& smallest) {
+  const auto kk = static_cast<std::size_t>(k);
+  smallest.assign(v.data(), v.data() + k);
+  std::sort(smallest.begin(), smallest.end());
+  for (Index j = k; j < v.size(); ++j) {
+    const S x = v(j);
+    if (!(x < smallest[kk - 1])) continue;
+    auto at = std::upper_bound(smallest.begin(), smallest.end() - 1, x);
+    std::move_backward(at, smallest.end() - 1, smallest.end());
+    *at = x;
+  }
+  return smallest[kk - 1];
 }
 
 // Logits of one embedding against a run of nodes, through the model's range kernel when it has
@@ -295,26 +320,49 @@ template <ReachabilityModel M>
 /// NN_out(s) = argmax_n R(s -> n) and NN_in(s) = argmax_n R(n -> s) for every embedding,
 /// through the model's fast path when it has one, in parallel chunks (memory stays bounded:
 /// one row of logits per thread).
+///
+/// With `candidates` = K > 0 the argmax runs over the K nodes nearest to the state in
+/// embedding space only (all nodes at the K-th distance included). A comparator is free to
+/// be non-metric, and a trained one can score a few far-apart pairs as reachable: on the
+/// paper's U-maze data, 0.2% of the states get a nearest node in another room (with logits of
+/// 1 to 3), all at embedding distances that no correct assignment reaches, and each such
+/// assignment becomes a shortcut edge through a wall.
 template <ReachabilityModel M>
 [[nodiscard]] NearestNodes nearest_nodes(const M& model, const Matrix<typename M::scalar_type>& emb,
                                          const Matrix<typename M::scalar_type>& nodes,
-                                         bool directed = true) {
+                                         bool directed = true, Index candidates = 0) {
   using S = typename M::scalar_type;
   GOFRESH_EXPECTS(nodes.cols() >= 1, "nearest_nodes: there are no nodes");
+  GOFRESH_EXPECTS(candidates >= 0, cat("nearest_nodes: candidates must be >= 0, got ", candidates));
   const Index num_states = emb.cols();
   const Index n = nodes.cols();
+  const bool restrict = candidates > 0 && candidates < n;
   NearestNodes nn;
   nn.out.resize(static_cast<std::size_t>(num_states));
   nn.in.resize(static_cast<std::size_t>(directed ? num_states : 0));
   const detail::NodeScorer<M> scorer(model, nodes);
+  const Matrix<S> nodes_t = restrict ? Matrix<S>(nodes.transpose()) : Matrix<S>();
+  const Vector<S> node_sq = nodes.colwise().squaredNorm().transpose();
   parallel_for_chunks(num_states, 2048, [&](Index, Index b, Index e) {
     RowVector<S> out(n);
+    Vector<S> dist(restrict ? n : 0);
+    std::vector<S> smallest;
     typename detail::NodeScorer<M>::StateKey key;
     for (Index s = b; s < e; ++s) {
       scorer.key_into(emb.col(s), key);
+      S radius = 0;
+      if (restrict) {
+        // Squared distances up to the state's own norm, which does not change their order.
+        dist.noalias() = nodes_t * emb.col(s);
+        dist = node_sq - S(2) * dist;
+        radius = detail::kth_smallest(dist, candidates, smallest);
+      }
       for (const Direction d : {Direction::kOut, Direction::kIn}) {
         if (!directed && d == Direction::kIn) break;
         scorer.range(key, d, 0, n, out.data());
+        if (restrict)
+          out =
+              (dist.transpose().array() <= radius).select(out, -std::numeric_limits<S>::infinity());
         // First maximum: a vectorised max, then a scan for its first position (Eigen's
         // maxCoeff(&index) and std::max_element are scalar, several times slower).
         const S top = out.maxCoeff();
@@ -500,7 +548,8 @@ template <ReachabilityModel M>
           " replacements) in ", stats.seconds_nodes, " s"));
 
   t0 = Clock::now();
-  NearestNodes nn = nearest_nodes(model, emb, sel.embeddings, config.directed);
+  NearestNodes nn =
+      nearest_nodes(model, emb, sel.embeddings, config.directed, config.nearest_candidates);
   stats.seconds_nearest = seconds_since(t0);
   say(cat("nearest nodes of ", data.num_states(), " states in ", stats.seconds_nearest, " s"));
 
