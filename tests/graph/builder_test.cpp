@@ -293,11 +293,12 @@ TEST_CASE("build_graph on the U-maze with a trained RNet: coverage and room orde
 }
 
 // At the paper's data size and RNet budget. With the paper's argmax over all nodes
-// (nearest_candidates = 0) the trained comparator scores 0.2% of the states as reaching a
-// node in another room, and the resulting shortcut edges put room 4 about as close to the
-// start as room 2 (mean hops 3.6 / 4.2 / 3.4 to rooms 2 / 3 / 4); with the argmax over the 8
-// nodes nearest in embedding space the graph has no edge between non-adjacent rooms and
-// follows the U (6.0 / 8.4 / 11.2). Slow (several minutes); run with `graph_test "[slow]"`.
+// (nearest_candidates = 0) the trained comparator gives 0.2% of the states a nearest node out
+// of their reach (more than 6 units away, mostly in another room), and the resulting shortcut
+// edges put room 4 about as close to the start as room 2 (mean hops 3.6 / 4.2 / 3.4 to rooms
+// 2 / 3 / 4); with the argmax over the 8 nodes nearest in embedding space the graph has no
+// edge between non-adjacent rooms and follows the U (6.0 / 8.4 / 11.2). Slow (several
+// minutes); run with `graph_test "[slow]"`.
 TEST_CASE("build_graph on the paper's U-maze data: the graph follows the U", "[.slow][umaze]") {
   const auto data =
       gofresh::envs::generate_umaze_dataset({.episodes = 10000, .length = 1000, .seed = 1});

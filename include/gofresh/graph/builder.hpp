@@ -324,9 +324,9 @@ template <ReachabilityModel M>
 /// With `candidates` = K > 0 the argmax runs over the K nodes nearest to the state in
 /// embedding space only (all nodes at the K-th distance included). A comparator is free to
 /// be non-metric, and a trained one can score a few far-apart pairs as reachable: on the
-/// paper's U-maze data, 0.2% of the states get a nearest node in another room (with logits of
-/// 1 to 3), all at embedding distances that no correct assignment reaches, and each such
-/// assignment becomes a shortcut edge through a wall.
+/// paper's U-maze data, 0.2% of the states get a nearest node out of reach (more than 6 units
+/// away, mostly in another room, with logits of 1 to 3), all at embedding distances that no
+/// correct assignment reaches, and each such assignment becomes a shortcut edge through a wall.
 template <ReachabilityModel M>
 [[nodiscard]] NearestNodes nearest_nodes(const M& model, const Matrix<typename M::scalar_type>& emb,
                                          const Matrix<typename M::scalar_type>& nodes,
