@@ -362,4 +362,26 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   return finish();
 }
 
+/// The main of a pipeline program: parses the shared options (output in out/<program> by
+/// default), then runs `compare` or the whole pipeline in the environment `make_env(options)`
+/// returns. Errors, from the command line on, are printed and give exit code 1.
+template <GoalEnvironment E, class MakeEnv>
+int pipeline_main(int argc, char** argv, const std::string& title, const std::string& goals_help,
+                  const EnvironmentSpec<E>& spec, MakeEnv make_env) {
+  return run_main(spec.program.c_str(), [&] {
+    CLI::App app{title};
+    PipelineOptions o;
+    o.out = "out/" + spec.program;
+    add_pipeline_options(app, o, goals_help);
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    if (o.compare->parsed()) return run_compare(spec, o);
+    const E env = make_env(o);
+    return run_pipeline(spec, o, env);
+  });
+}
+
 }  // namespace gofresh::examples

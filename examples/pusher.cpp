@@ -64,41 +64,31 @@ void report(const json& results) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return gofresh::examples::run_main("pusher", [&] {
-    CLI::App app{"GO-FRESH on the table-top pusher"};
-    gofresh::examples::PipelineOptions o;
-    o.out = "out/pusher";
-    gofresh::examples::add_pipeline_options(
-        app, o, "evaluation goals: CSV with a header and columns hand_x, hand_y, puck_x, puck_y");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
-    const gofresh::examples::EnvironmentSpec<gofresh::mujoco::PusherGoalEnv> spec{
-        .program = "pusher",
-        .groups_key = "groups",
-        .group_label = "goals",
-        .rnet = gofresh::RNetConfig::pusher(),
-        .tau_reach = 10,
-        .preset = preset,
-        // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
-        .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 1e-4, .lr = 5e-4},
-                  .ours = {.reward_scale = 0.01, .rnet_weight = 100.0},
-                  .baseline_sac = {.gamma = 0.99, .alpha = 0.005, .lr = 1e-4},
-                  .baseline = {.reward_scale = 1.0}},
-        .generate =
-            [](const Preset& p, std::uint64_t seed) {
-              return gofresh::mujoco::generate_pusher_dataset(
-                  {.episodes = p.episodes, .length = p.length, .seed = seed});
-            },
-        .pictures = {},
-        .report = report};
-    if (o.compare->parsed()) return gofresh::examples::run_compare(spec, o);
-    const gofresh::mujoco::PusherGoalEnv env =
-        o.eval_goals.empty()
-            ? gofresh::mujoco::PusherGoalEnv()
-            : gofresh::mujoco::PusherGoalEnv(gofresh::mujoco::read_pusher_goals(o.eval_goals));
-    return gofresh::examples::run_pipeline(spec, o, env);
-  });
+  const gofresh::examples::EnvironmentSpec<gofresh::mujoco::PusherGoalEnv> spec{
+      .program = "pusher",
+      .groups_key = "groups",
+      .group_label = "goals",
+      .rnet = gofresh::RNetConfig::pusher(),
+      .tau_reach = 10,
+      .preset = preset,
+      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 1e-4, .lr = 5e-4},
+                .ours = {.reward_scale = 0.01, .rnet_weight = 100.0},
+                .baseline_sac = {.gamma = 0.99, .alpha = 0.005, .lr = 1e-4},
+                .baseline = {.reward_scale = 1.0}},
+      .generate =
+          [](const Preset& p, std::uint64_t seed) {
+            return gofresh::mujoco::generate_pusher_dataset(
+                {.episodes = p.episodes, .length = p.length, .seed = seed});
+          },
+      .pictures = {},
+      .report = report};
+  return gofresh::examples::pipeline_main(
+      argc, argv, "GO-FRESH on the table-top pusher",
+      "evaluation goals: CSV with a header and columns hand_x, hand_y, puck_x, puck_y", spec,
+      [](const gofresh::examples::PipelineOptions& o) {
+        return o.eval_goals.empty() ? gofresh::mujoco::PusherGoalEnv()
+                                    : gofresh::mujoco::PusherGoalEnv(
+                                          gofresh::mujoco::read_pusher_goals(o.eval_goals));
+      });
 }

@@ -104,43 +104,34 @@ void pictures(const fs::path& out, const gofresh::ReachabilityGraph& graph,
 }  // namespace
 
 int main(int argc, char** argv) {
-  return gofresh::examples::run_main("umaze", [&] {
-    CLI::App app{"GO-FRESH on the point-mass U-maze"};
-    gofresh::examples::PipelineOptions o;
-    o.out = "out/umaze";
-    gofresh::examples::add_pipeline_options(
-        app, o, "evaluation goals: CSV with a header and columns x, y and optionally ori");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
-    const gofresh::examples::EnvironmentSpec<gofresh::envs::UMazeGoalEnv> spec{
-        .program = "umaze",
-        .groups_key = "rooms",
-        .group_label = "room",
-        .rnet = gofresh::RNetConfig::maze(),
-        .tau_reach = 5,
-        .preset = preset,
-        // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
-        .hyper = {.ours_sac = {.gamma = 0.9, .alpha = 0.05, .lr = 3e-4},
-                  .ours = {.reward_scale = 0.1, .rnet_weight = 1.0},
-                  .baseline_sac = {.gamma = 0.99, .alpha = 0.01, .lr = 1e-4},
-                  .baseline = {.reward_scale = 1.0}},
-        .generate =
-            [](const Preset& p, std::uint64_t seed) {
-              return gofresh::envs::generate_umaze_dataset(
-                  {.episodes = p.episodes, .length = p.length, .seed = seed});
-            },
-        .pictures = pictures,
-        .report = {}};
-    if (o.compare->parsed()) return gofresh::examples::run_compare(spec, o);
-    // The evaluation goals: a file, or the built-in set (500 valid poses, the same for every
-    // run so that methods and seeds are compared on the same goals).
-    gofresh::Rng goal_rng(20221215);
-    const gofresh::envs::UMazeGoalEnv env(o.eval_goals.empty()
-                                              ? gofresh::envs::UMaze::make_eval_goals(500, goal_rng)
-                                              : gofresh::envs::read_umaze_goals(o.eval_goals));
-    return gofresh::examples::run_pipeline(spec, o, env);
-  });
+  const gofresh::examples::EnvironmentSpec<gofresh::envs::UMazeGoalEnv> spec{
+      .program = "umaze",
+      .groups_key = "rooms",
+      .group_label = "room",
+      .rnet = gofresh::RNetConfig::maze(),
+      .tau_reach = 5,
+      .preset = preset,
+      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      .hyper = {.ours_sac = {.gamma = 0.9, .alpha = 0.05, .lr = 3e-4},
+                .ours = {.reward_scale = 0.1, .rnet_weight = 1.0},
+                .baseline_sac = {.gamma = 0.99, .alpha = 0.01, .lr = 1e-4},
+                .baseline = {.reward_scale = 1.0}},
+      .generate =
+          [](const Preset& p, std::uint64_t seed) {
+            return gofresh::envs::generate_umaze_dataset(
+                {.episodes = p.episodes, .length = p.length, .seed = seed});
+          },
+      .pictures = pictures,
+      .report = {}};
+  return gofresh::examples::pipeline_main(
+      argc, argv, "GO-FRESH on the point-mass U-maze",
+      "evaluation goals: CSV with a header and columns x, y and optionally ori", spec,
+      [](const gofresh::examples::PipelineOptions& o) {
+        // The evaluation goals: a file, or the built-in set (500 valid poses, the same for
+        // every run so that methods and seeds are compared on the same goals).
+        gofresh::Rng goal_rng(20221215);
+        return gofresh::envs::UMazeGoalEnv(
+            o.eval_goals.empty() ? gofresh::envs::UMaze::make_eval_goals(500, goal_rng)
+                                 : gofresh::envs::read_umaze_goals(o.eval_goals));
+      });
 }

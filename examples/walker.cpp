@@ -64,41 +64,31 @@ void report(const json& results) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return gofresh::examples::run_main("walker", [&] {
-    CLI::App app{"GO-FRESH on the RoboYoga walker"};
-    gofresh::examples::PipelineOptions o;
-    o.out = "out/walker";
-    gofresh::examples::add_pipeline_options(
-        app, o, "evaluation goals: CSV with a header, qpos columns rootz .. left_ankle, name");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
-    const gofresh::examples::EnvironmentSpec<gofresh::mujoco::WalkerGoalEnv> spec{
-        .program = "walker",
-        .groups_key = "goals",
-        .group_label = "goal",
-        .rnet = gofresh::RNetConfig::walker(),
-        .tau_reach = 2,
-        .preset = preset,
-        // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
-        .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 0.01, .lr = 3e-4},
-                  .ours = {.reward_scale = 0.5, .rnet_weight = 1.0},
-                  .baseline_sac = {.gamma = 0.99, .alpha = 0.001, .lr = 1e-4},
-                  .baseline = {.reward_scale = 10.0}},
-        .generate =
-            [](const Preset& p, std::uint64_t seed) {
-              return gofresh::mujoco::generate_walker_dataset(
-                  {.episodes = p.episodes, .length = p.length, .seed = seed});
-            },
-        .pictures = {},
-        .report = report};
-    if (o.compare->parsed()) return gofresh::examples::run_compare(spec, o);
-    const gofresh::mujoco::WalkerGoalEnv env =
-        o.eval_goals.empty()
-            ? gofresh::mujoco::WalkerGoalEnv()
-            : gofresh::mujoco::WalkerGoalEnv(gofresh::mujoco::read_walker_goals(o.eval_goals));
-    return gofresh::examples::run_pipeline(spec, o, env);
-  });
+  const gofresh::examples::EnvironmentSpec<gofresh::mujoco::WalkerGoalEnv> spec{
+      .program = "walker",
+      .groups_key = "goals",
+      .group_label = "goal",
+      .rnet = gofresh::RNetConfig::walker(),
+      .tau_reach = 2,
+      .preset = preset,
+      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 0.01, .lr = 3e-4},
+                .ours = {.reward_scale = 0.5, .rnet_weight = 1.0},
+                .baseline_sac = {.gamma = 0.99, .alpha = 0.001, .lr = 1e-4},
+                .baseline = {.reward_scale = 10.0}},
+      .generate =
+          [](const Preset& p, std::uint64_t seed) {
+            return gofresh::mujoco::generate_walker_dataset(
+                {.episodes = p.episodes, .length = p.length, .seed = seed});
+          },
+      .pictures = {},
+      .report = report};
+  return gofresh::examples::pipeline_main(
+      argc, argv, "GO-FRESH on the RoboYoga walker",
+      "evaluation goals: CSV with a header, qpos columns rootz .. left_ankle, name", spec,
+      [](const gofresh::examples::PipelineOptions& o) {
+        return o.eval_goals.empty() ? gofresh::mujoco::WalkerGoalEnv()
+                                    : gofresh::mujoco::WalkerGoalEnv(
+                                          gofresh::mujoco::read_walker_goals(o.eval_goals));
+      });
 }
