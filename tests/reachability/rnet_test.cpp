@@ -203,3 +203,28 @@ TEST_CASE("RNet: learns a directed chain (R(s_i -> s_i+2) high, reverse low)",
   CHECK(backward(0) < 0.f);
   CHECK(far(0) < 0.f);
 }
+
+TEST_CASE("train_rnet: restores the caller's subnormal mode", "[reachability][rnet]") {
+  gofresh::EpisodeDataset data(1, 1);
+  Rng rng(2);
+  for (int e = 0; e < 20; ++e) {
+    Matrix<float> obs(1, 8);
+    for (int i = 0; i < 8; ++i) obs(0, i) = 0.1f * static_cast<float>(e + i);
+    data.add_episode(obs, Matrix<float>::Zero(1, 7));
+  }
+  const gofresh::PairSampler sampler(data, {.tau_reach = 2});
+  for (const bool caller : {false, true}) {
+    for (const bool flush : {false, true}) {
+      SiameseRNet<float> net({.obs_dim = 1, .dims_to_keep = 1}, rng);
+      gofresh::set_flush_denormals(caller);
+      (void)gofresh::train_rnet(net, data, sampler,
+                                {.batch_size = 32,
+                                 .epochs = 1,
+                                 .train_pairs = 64,
+                                 .val_pairs = 0,
+                                 .flush_denormals = flush});
+      CHECK(gofresh::flushes_denormals() == (caller && gofresh::kCanFlushDenormals));
+    }
+  }
+  gofresh::set_flush_denormals(false);
+}

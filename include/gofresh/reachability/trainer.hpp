@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 #include "gofresh/nn/adam.hpp"
@@ -26,6 +27,10 @@ struct RNetTrainerConfig {
   Index train_pairs = 500000;  ///< per epoch
   Index val_pairs = 100000;    ///< per epoch
   std::uint64_t seed = 0;
+  /// Flush subnormal floats to zero while training (see core/floating_point.hpp): Adam's
+  /// moments of parameters whose gradients vanish otherwise fall into x86's slow subnormal
+  /// path. The caller's mode is restored on return.
+  bool flush_denormals = true;
 
   /// @throws std::invalid_argument naming the first bad field.
   void validate() const {
@@ -97,6 +102,7 @@ std::vector<RNetEpoch> train_rnet(SiameseRNet<S>& net, const EpisodeDataset& dat
                                   const PairSampler& sampler, const RNetTrainerConfig& config,
                                   const std::function<void(const RNetEpoch&)>& on_epoch = {}) {
   config.validate();
+  const ScopedFlushDenormals fp(config.flush_denormals);
   GOFRESH_EXPECTS(data.obs_dim() == net.config().obs_dim,
                   cat("train_rnet: dataset observations have ", data.obs_dim(),
                       " dimensions, the RNet expects ", net.config().obs_dim));
