@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -69,6 +70,12 @@ namespace detail {
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+// A duration for progress messages, to 3 significant digits ("8.73 s").
+inline std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g s", s);
+  return text;
 }
 
 // The k-th smallest entry of v (1 <= k <= size): one pass keeping the k smallest sorted, which
@@ -524,6 +531,7 @@ template <ReachabilityModel M>
     const std::function<void(const std::string&)>& log = {}) {
   using detail::Clock;
   using detail::seconds_since;
+  using detail::seconds_text;
   config.validate();
   GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
   ReachabilityGraph result;
@@ -536,7 +544,7 @@ template <ReachabilityModel M>
   auto t0 = Clock::now();
   const auto emb = embed_states(model, data);
   stats.seconds_embed = seconds_since(t0);
-  say(cat("embedded ", data.num_states(), " states in ", stats.seconds_embed, " s"));
+  say(cat("embedded ", data.num_states(), " states in ", seconds_text(stats.seconds_embed)));
 
   t0 = Clock::now();
   auto sel = select_nodes(model, emb, config);
@@ -545,20 +553,21 @@ template <ReachabilityModel M>
   stats.nodes_replaced = sel.replaced;
   stats.seconds_nodes = seconds_since(t0);
   say(cat("selected ", n, " nodes from ", sel.scanned, " states (", sel.replaced,
-          " replacements) in ", stats.seconds_nodes, " s"));
+          " replacements) in ", seconds_text(stats.seconds_nodes)));
 
   t0 = Clock::now();
   NearestNodes nn =
       nearest_nodes(model, emb, sel.embeddings, config.directed, config.nearest_candidates);
   stats.seconds_nearest = seconds_since(t0);
-  say(cat("nearest nodes of ", data.num_states(), " states in ", stats.seconds_nearest, " s"));
+  say(cat("nearest nodes of ", data.num_states(), " states in ",
+          seconds_text(stats.seconds_nearest)));
 
   t0 = Clock::now();
   EdgeSet edges = build_edges(data, nn, n, config);
   stats.transitions_used = edges.transitions_used;
   stats.seconds_edges = seconds_since(t0);
   say(cat(edges.adjacency.num_edges(), " edges from ", edges.transitions_used, " transitions in ",
-          stats.seconds_edges, " s"));
+          seconds_text(stats.seconds_edges)));
 
   t0 = Clock::now();
   const Connection joined = connect_components(model, sel.embeddings, edges, config.directed);
@@ -566,7 +575,7 @@ template <ReachabilityModel M>
   stats.connecting_edges = joined.edges_added;
   stats.seconds_connect = seconds_since(t0);
   say(cat(joined.components_before, " strongly connected components joined with ",
-          joined.edges_added, " edges in ", stats.seconds_connect, " s"));
+          joined.edges_added, " edges in ", seconds_text(stats.seconds_connect)));
 
   // Freeze: payloads, CSR topology, provenance aligned with the CSR edge order.
   std::vector<MemoryNode> payload(static_cast<std::size_t>(n));
@@ -601,7 +610,7 @@ template <ReachabilityModel M>
   t0 = Clock::now();
   result.paths = ShortestPaths<ReachabilityGraph::Hop>(result.graph.topology());
   stats.seconds_paths = seconds_since(t0);
-  say(cat("all-pairs shortest paths over ", n, " nodes in ", stats.seconds_paths, " s"));
+  say(cat("all-pairs shortest paths over ", n, " nodes in ", seconds_text(stats.seconds_paths)));
   return result;
 }
 
