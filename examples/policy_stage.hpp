@@ -238,9 +238,12 @@ json run_policy_stage(const std::string& program, const fs::path& dir, Method me
         history.push_back(e);
         out["eval"] = e;
         std::string groups;
-        for (const auto& [name, s] : r.eval->groups)
-          groups += cat(groups.empty() ? "" : " ", name, ":", s.final_success);
-        std::fprintf(stderr, "%s: %s eval: final success %.3f  distance %.2f  anytime %.3f  [%s]\n",
+        for (const auto& [name, s] : r.eval->groups) {
+          char success[16];
+          std::snprintf(success, sizeof success, "%.3f", s.final_success);
+          groups += cat(groups.empty() ? "" : " ", name, ":", success);
+        }
+        std::fprintf(stderr, "%s: %s eval: final success %.3f  distance %.3g  anytime %.3f  [%s]\n",
                      program.c_str(), method_name(method).c_str(), r.eval->overall.final_success,
                      r.eval->overall.final_distance, r.eval->overall.anytime_success,
                      groups.c_str());
