@@ -20,7 +20,10 @@ option(GOFRESH_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVE
 option(GOFRESH_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(GOFRESH_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 option(GOFRESH_USE_OPENMP "Multi-thread the hot loops with OpenMP" ON)
-option(GOFRESH_NATIVE "Compile gofresh's own programs with -march=native" OFF)
+# gofresh's own programs (tests, examples, benchmarks) are built for the building machine's
+# instruction set by default: with SSE2 only, the network code runs about 3x slower. Turn it
+# off for binaries that must run on other machines. The exported targets impose no flags.
+option(GOFRESH_NATIVE "Compile gofresh's own programs with -march=native" ON)
 option(GOFRESH_SANITIZE "Build gofresh's own programs with AddressSanitizer and UBSan" OFF)
 set(GOFRESH_WITH_MUJOCO AUTO CACHE STRING "Build gofresh::mujoco: ON, OFF or AUTO")
 set_property(CACHE GOFRESH_WITH_MUJOCO PROPERTY STRINGS ON OFF AUTO)
@@ -60,7 +63,8 @@ if(NOT GOFRESH_WITH_MUJOCO STREQUAL "OFF")
     target_compile_definitions(gofresh_mujoco INTERFACE GOFRESH_HAS_MUJOCO=1)
   endif()
 endif()
-message(STATUS "gofresh ${PROJECT_VERSION}: OpenMP=${OpenMP_CXX_FOUND} MuJoCo=${GOFRESH_HAS_MUJOCO}")
+message(STATUS "gofresh ${PROJECT_VERSION}: OpenMP=${OpenMP_CXX_FOUND} MuJoCo=${GOFRESH_HAS_MUJOCO} "
+  "native=${GOFRESH_NATIVE}")
 
 # --- gofresh_dev: warnings and options for gofresh's own programs only ----------------------
 if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
@@ -73,7 +77,13 @@ if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
     # GCC 12 reports false positives inside Eigen's AVX-512 kernels.
     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(GOFRESH_NATIVE)
-    target_compile_options(gofresh_dev INTERFACE -march=native)
+    include(CheckCXXCompilerFlag)
+    check_cxx_compiler_flag(-march=native GOFRESH_HAS_MARCH_NATIVE)
+    if(GOFRESH_HAS_MARCH_NATIVE)
+      target_compile_options(gofresh_dev INTERFACE -march=native)
+    else()
+      message(WARNING "gofresh: the compiler does not take -march=native; building portably")
+    endif()
   endif()
   if(GOFRESH_SANITIZE)
     target_compile_options(gofresh_dev INTERFACE -fsanitize=address,undefined

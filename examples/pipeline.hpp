@@ -14,6 +14,7 @@
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/quality.hpp>
 #include <gofresh/io/dataset_files.hpp>
 #include <gofresh/reachability/pair_sampler.hpp>
 #include <gofresh/reachability/rnet.hpp>
@@ -92,14 +93,37 @@ inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
   return stage;
 }
 
+/// The generic part of graph.quality in results.json.
+inline json graph_quality_json(const GraphQuality& q, double far_distance) {
+  return {{"rank_correlation", q.rank_correlation},
+          {"pairs", q.pairs},
+          {"edges", q.edges},
+          {"far_distance", far_distance},
+          {"far_edges", q.far_edges},
+          {"far_edge_share", q.far_edge_share},
+          {"max_edge_distance", q.max_edge_distance}};
+}
+
+/// One line of the graph's quality for the log: the generic measures, then `extra`.
+inline void print_graph_quality(const std::string& program, const json& q,
+                                const std::string& extra = {}) {
+  std::fprintf(stderr,
+               "%s: graph quality: hops vs oracle rank correlation %.3f; %lld of %lld edges "
+               "longer than %.3g%s\n",
+               program.c_str(), q["rank_correlation"].get<double>(),
+               q["far_edges"].get<long long>(), q["edges"].get<long long>(),
+               q["far_distance"].get<double>(), extra.c_str());
+}
+
 /// Builds the graph memory, or reloads DIR/graph<suffix>.bin when DIR/graph<suffix>.json
 /// records the same inputs; exports DIR/graph<suffix>.npz. Writes results["graph"] (sizes
 /// and stage timings).
-inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::path& out,
-                                         const FoldedRNet<float>& folded,
-                                         const EpisodeDataset& data, GraphBuilderConfig config,
-                                         const json& rnet_key, std::uint64_t seed,
-                                         const std::string& suffix, json& results) {
+inline ReachabilityGraph run_graph_stage(
+    const std::string& program, const fs::path& out, const FoldedRNet<float>& folded,
+    const EpisodeDataset& data, GraphBuilderConfig config, const json& rnet_key, std::uint64_t seed,
+    const std::string& suffix,
+    const std::function<json(const ReachabilityGraph&, const EpisodeDataset&)>& quality,
+    json& results) {
   const auto start = std::chrono::steady_clock::now();
   config.seed = seed;
   const json key = {{"rnet", rnet_key},
@@ -107,7 +131,8 @@ inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::p
                     {"node_ratio", config.node_ratio},
                     {"edge_ratio", config.edge_ratio},
                     {"directed", config.directed},
-                    {"nearest_candidates", config.nearest_candidates}};
+                    {"nearest_candidates", config.nearest_candidates},
+                    {"trajectory_consistent", config.trajectory_consistent}};
   const fs::path path = out / ("graph" + suffix + ".bin");
   const fs::path meta = out / ("graph" + suffix + ".json");
   ReachabilityGraph graph;
@@ -129,7 +154,9 @@ inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::p
                       {"num_edges", graph.graph.num_edges()},
                       {"directed", config.directed},
                       {"nearest_candidates", config.nearest_candidates},
+                      {"trajectory_consistent", config.trajectory_consistent},
                       {"states_scanned", st.states_scanned},
+                      {"states_reassigned", st.states_reassigned},
                       {"nodes_replaced", st.nodes_replaced},
                       {"transitions_used", st.transitions_used},
                       {"components_before_connection", st.components_before_connection},
@@ -146,6 +173,7 @@ inline ReachabilityGraph run_graph_stage(const std::string& program, const fs::p
   std::fprintf(stderr, "%s: graph of %d nodes, %lld edges (%.1f s)\n", program.c_str(),
                graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
                seconds_since(start));
+  if (quality) results["graph"]["quality"] = quality(graph, data);
   return graph;
 }
 
@@ -170,7 +198,7 @@ struct MethodHyperParameters {
 
 /// The policy settings of `method` under a preset: GO-FRESH and its ablations take the "ours"
 /// values (RNet-only rewards without the graph, sub-goals or edges), the HER family the
-/// "baseline" ones.
+/// "baseline" ones, the oracle bound GO-FRESH's SAC settings and reward scale.
 inline PolicySettings policy_settings_for(Method method, const Preset& p,
                                           const MethodHyperParameters& h) {
   PolicySettings s;
@@ -185,6 +213,9 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
       s.gofresh.subgoals = false;
       s.gofresh.edges = false;
     }
+  } else if (method == Method::kOracle) {
+    s.sac = h.ours_sac;
+    s.oracle_scale = h.ours.reward_scale;
   } else {
     s.sac = h.baseline_sac;
     s.hindsight = h.baseline;
@@ -199,6 +230,7 @@ struct PipelineOptions {
   std::string data_dir;
   std::string eval_goals;
   std::optional<Index> episodes, length, rnet_epochs, policy_epochs, nearest_candidates;
+  std::optional<bool> trajectory_consistent;
   std::uint64_t seed = 0;
   int threads = num_threads();
   std::string out;
@@ -221,9 +253,12 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--epochs", o.policy_epochs, "override the preset's policy epochs")
       ->check(CLI::PositiveNumber);
   app.add_option("--nearest-candidates", o.nearest_candidates,
-                 "graph: NN_out/NN_in over the K nodes nearest in embedding space "
-                 "(default 0: all nodes, the paper's rule)")
+                 cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
+                     kDefaultNearestCandidates, "; 0: all nodes, the paper's rule)"))
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--trajectory-consistent", o.trajectory_consistent,
+                 "graph: move nearest nodes that disagree with their trajectories (default "
+                 "true; false: the paper's rule)");
   app.add_option("--eval-goals", o.eval_goals, goals_help);
   app.add_option("--seed", o.seed, "random seed");
   app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
@@ -249,6 +284,11 @@ struct EnvironmentSpec {
   MethodHyperParameters hyper;
   /// Generates the preset's dataset.
   std::function<EpisodeDataset(const Preset&, std::uint64_t seed)> generate;
+  /// Optional: the ground-truth distance between two dataset states (--method oracle).
+  std::function<double(const EpisodeDataset&, Index s, Index g)> oracle_distance;
+  /// Optional: how well the graph follows the environment (results.json graph.quality; it
+  /// prints its own line).
+  std::function<json(const ReachabilityGraph&, const EpisodeDataset&)> graph_quality;
   /// Optional: pictures of the graph stage (out dir, graph, model, results).
   std::function<void(const fs::path&, const ReachabilityGraph&, const FoldedRNet<float>&, json&)>
       pictures;
@@ -287,10 +327,11 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                        {"seed", o.seed},     {"threads", o.threads},
                        {"data", o.data_dir}, {"episodes", p.episodes},
                        {"length", p.length}, {"eval_goals", o.eval_goals}};
-  if (o.nearest_candidates) {
-    p.graph.nearest_candidates = *o.nearest_candidates;
-    results["config"]["nearest_candidates"] = *o.nearest_candidates;  // the policy depends on it
-  }
+  if (o.nearest_candidates) p.graph.nearest_candidates = *o.nearest_candidates;
+  if (o.trajectory_consistent) p.graph.trajectory_consistent = *o.trajectory_consistent;
+  // The policy depends on the graph's rule.
+  results["config"]["nearest_candidates"] = p.graph.nearest_candidates;
+  results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
   const fs::path method_dir = out / o.method;
   const fs::path results_path =
       o.stop_after == "policy" ? method_dir / "results.json" : out / "results.json";
@@ -322,7 +363,9 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                spec.program.c_str(), static_cast<long long>(data.num_episodes()),
                static_cast<long long>(data.num_transitions()), seconds_since(start));
 
-  const PolicySettings settings = policy_settings_for(method, p, spec.hyper);
+  PolicySettings settings = policy_settings_for(method, p, spec.hyper);
+  if (method == Method::kOracle && spec.oracle_distance)
+    settings.oracle_distance = [&](Index s, Index g) { return spec.oracle_distance(data, s, g); };
   json run_config = results["config"];
   run_config.erase("threads");  // results do not depend on it
   const json policy_key = {{"config", run_config},
@@ -340,7 +383,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   const bool directed = method != Method::kUndirected;
   json data_key = o.data_dir.empty() ? json(run_config) : json(o.data_dir);
   if (data_key.is_object())
-    for (const char* k : {"method", "eval_goals", "nearest_candidates"}) data_key.erase(k);
+    for (const char* k : {"method", "eval_goals", "nearest_candidates", "trajectory_consistent"})
+      data_key.erase(k);
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
                                     {.tau_reach = spec.tau_reach, .symmetric = !directed}, p.rnet,
                                     directed ? "" : "-symmetric", results);
@@ -351,7 +395,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   p.graph.directed = directed;
   const ReachabilityGraph graph =
       run_graph_stage(spec.program, out, folded, data, p.graph, stage.key, o.seed,
-                      directed ? "" : "-undirected", results);
+                      directed ? "" : "-undirected", spec.graph_quality, results);
   if (directed && spec.pictures) spec.pictures(out, graph, folded, results);
   if (o.stop_after == "graph") return finish();
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -15,6 +16,7 @@
 #include <gofresh/relabel/actionable_models.hpp>
 #include <gofresh/relabel/gofresh.hpp>
 #include <gofresh/relabel/hindsight.hpp>
+#include <gofresh/relabel/oracle.hpp>
 #include <gofresh/rl/evaluation.hpp>
 #include <gofresh/rl/networks.hpp>
 #include <gofresh/rl/offline_trainer.hpp>
@@ -28,11 +30,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 /// The methods of the paper's comparison and ablations.
-enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected };
+/// kOracle is an upper bound, not a method of the paper: SAC with GO-FRESH's settings on the
+/// environment's dense ground-truth distance as reward.
+enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected, kOracle };
 
 inline const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {"gofresh", "her",       "heru",
-                                                 "am",      "rnet-only", "undirected"};
+  static const std::vector<std::string> names = {"gofresh",   "her",        "heru",  "am",
+                                                 "rnet-only", "undirected", "oracle"};
   return names;
 }
 
@@ -60,6 +64,9 @@ struct PolicySettings {
   SACConfig sac;
   GoFreshConfig gofresh;      // methods on the RNet
   HindsightConfig hindsight;  // the HER family
+  /// kOracle: the ground-truth distance between dataset states s and g, and its reward scale.
+  std::function<double(Index, Index)> oracle_distance;
+  double oracle_scale = 1.0;
 };
 
 inline json settings_json(const PolicySettings& s) {
@@ -78,7 +85,8 @@ inline json settings_json(const PolicySettings& s) {
           {"gofresh_subgoals", s.gofresh.subgoals},
           {"gofresh_edges", s.gofresh.edges},
           {"gofresh_reward", static_cast<int>(s.gofresh.reward)},
-          {"hindsight_reward_scale", s.hindsight.reward_scale}};
+          {"hindsight_reward_scale", s.hindsight.reward_scale},
+          {"oracle_scale", s.oracle_scale}};
 }
 
 /// Calls body(relabeler) with the relabeler of `method`. Methods on the RNet need the graph,
@@ -96,6 +104,14 @@ void with_relabeler(Method method, const EpisodeDataset& data, const Reachabilit
       GOFRESH_EXPECTS(graph != nullptr && model != nullptr && embeddings != nullptr,
                       cat(method_name(method), " needs the graph, the RNet and the embeddings"));
       GoFreshRelabeler<Model> r(data, *graph, *model, *embeddings, settings.gofresh);
+      body(r);
+      return;
+    }
+    case Method::kOracle: {
+      GOFRESH_EXPECTS(static_cast<bool>(settings.oracle_distance),
+                      "oracle: this environment has no oracle distance");
+      OracleRelabeler r(data, settings.oracle_distance, OracleReward::kDense, 0.0,
+                        settings.oracle_scale);
       body(r);
       return;
     }

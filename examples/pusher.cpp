@@ -1,9 +1,9 @@
 // pusher: the GO-FRESH pipeline on the table-top pusher (MuJoCo).
 //
-//   pusher [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
+//   pusher [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
 //          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//          [--nearest-candidates K]
+//          [--nearest-candidates K] [--trajectory-consistent true|false]
 //   pusher compare RESULTS.json... [--picture FILE]
 //
 // The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
@@ -38,9 +38,9 @@ Preset preset(const std::string& name) {
             1000000,
             500};
   if (name == "small")
-    return {1000,
+    return {10000,
             200,
-            {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
+            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
             graph,
             {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
             1000000,
@@ -59,6 +59,25 @@ void report(const json& results) {
   std::printf("hand distance %.4f  puck distance %.4f  average %.4f  success %.3f\n",
               f["hand_distance"].get<double>(), f["puck_distance"].get<double>(),
               f["average_distance"].get<double>(), f["success"].get<double>());
+}
+
+// Graph quality against the hand + puck distance between node observations. An edge joins
+// nodes within tau_reach = 10 steps of one transition, and a step moves the hand (and the puck
+// it pushes) at most 2 cm along each axis: farther than 2 x 21 x 2 cm x sqrt(2) is far.
+// The hand's plus the puck's distance between two observations (the oracle of the quality
+// measure and of --method oracle).
+double hand_puck_distance(const auto& a, const auto& b) {
+  return std::hypot(a(0) - b(0), a(1) - b(1)) + std::hypot(a(2) - b(2), a(3) - b(3));
+}
+
+json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::EpisodeDataset&) {
+  const double far = 2 * 21 * gofresh::mujoco::Pusher::kStepSize * std::sqrt(2.0);
+  const auto q = gofresh::graph_quality(
+      graph.paths, graph.node_observations(),
+      [](const auto& a, const auto& b) { return hand_puck_distance(a, b); }, {.far_distance = far});
+  json j = gofresh::examples::graph_quality_json(q, far);
+  gofresh::examples::print_graph_quality("pusher", j);
+  return j;
 }
 
 }  // namespace
@@ -81,6 +100,11 @@ int main(int argc, char** argv) {
             return gofresh::mujoco::generate_pusher_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
           },
+      .oracle_distance =
+          [](const gofresh::EpisodeDataset& data, gofresh::Index s, gofresh::Index g) {
+            return hand_puck_distance(data.observation(s), data.observation(g));
+          },
+      .graph_quality = graph_quality,
       .pictures = {},
       .report = report};
   return gofresh::examples::pipeline_main(

@@ -1,9 +1,9 @@
 // umaze: the GO-FRESH pipeline on the point-mass U-maze.
 //
-//   umaze [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
+//   umaze [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
 //         [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //         [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//         [--nearest-candidates K]
+//         [--nearest-candidates K] [--trajectory-consistent true|false]
 //   umaze compare RESULTS.json... [--picture FILE]
 //
 // Stages: the dataset (generated, or loaded with --data), the reachability network, the graph
@@ -22,6 +22,7 @@
 #include <cmath>
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/envs/umaze_goals.hpp>
+#include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/reachability/node_query.hpp>
 
 #include "cli.hpp"
@@ -37,9 +38,10 @@ using gofresh::examples::Method;
 using gofresh::examples::Preset;
 using nlohmann::json;
 
-// paper: the reference's maze settings (gofresh-reference.md section 3.3). small: a reduced
-// budget for 2 cores: a tenth of the dataset, 200k updates at batch 256 instead of 1M at
-// batch 2048 (about 20 minutes of policy training per method). tiny: a smoke run.
+// paper: the reference's maze settings (gofresh-reference.md section 3.3). small: the paper's
+// dataset and RNet budget (the graph needs them: with a tenth of the data and a fifth of the
+// RNet updates some seeds give edges through walls), with a reduced policy budget for 2
+// cores: 200k updates at batch 256 instead of 1M at batch 2048. tiny: a smoke run.
 Preset preset(const std::string& name) {
   // The graph scans every state and transition (the reference subsamples 1% of each).
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
@@ -52,9 +54,9 @@ Preset preset(const std::string& name) {
             1000000,
             500};
   if (name == "small")
-    return {1000,
+    return {10000,
             1000,
-            {.lr = 1e-3, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
+            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
             graph,
             {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
             1000000,
@@ -66,6 +68,23 @@ Preset preset(const std::string& name) {
           {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
           20000,
           50};
+}
+
+// Graph quality against the room-aware oracle distance: edges through walls, hops from the
+// start room.
+json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::EpisodeDataset&) {
+  const auto q = gofresh::envs::umaze_graph_quality(graph);
+  json j = gofresh::examples::graph_quality_json(q.oracle, gofresh::envs::kUMazeFarEdgeDistance);
+  j["non_adjacent_room_edges"] = q.non_adjacent_room_edges;
+  j["nodes_per_room"] = q.nodes_per_room;
+  j["median_hops_from_start_room"] = q.median_hops_from_start_room;
+  const auto& h = q.median_hops_from_start_room;
+  gofresh::examples::print_graph_quality(
+      "umaze", j,
+      gofresh::cat(", ", q.non_adjacent_room_edges,
+                   " between rooms a wall separates; median hops from room 1 to rooms 1-4: ", h[0],
+                   " / ", h[1], " / ", h[2], " / ", h[3]));
+  return j;
 }
 
 // The graph over the maze, and rewards toward a goal in room 4 (Figure 3 b, c), with unit
@@ -121,6 +140,12 @@ int main(int argc, char** argv) {
             return gofresh::envs::generate_umaze_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
           },
+      .oracle_distance =
+          [](const gofresh::EpisodeDataset& data, Index s, Index g) {
+            const auto a = data.observation(s), b = data.observation(g);
+            return gofresh::envs::UMaze::oracle_distance({a(0), a(1)}, {b(0), b(1)});
+          },
+      .graph_quality = graph_quality,
       .pictures = pictures,
       .report = {}};
   return gofresh::examples::pipeline_main(

@@ -1,9 +1,9 @@
 // walker: the GO-FRESH pipeline on the RoboYoga walker (MuJoCo).
 //
-//   walker [--method gofresh|her|heru|am|rnet-only|undirected] [--preset tiny|small|paper]
+//   walker [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
 //          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//          [--nearest-candidates K]
+//          [--nearest-candidates K] [--trajectory-consistent true|false]
 //   walker compare RESULTS.json... [--picture FILE]
 //
 // The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
@@ -61,6 +61,32 @@ void report(const json& results) {
                 g["episodes"].get<long long>());
 }
 
+// Graph quality against LEXA's pose distance between the nodes' simulator states (qpos first);
+// an edge spanning more than two success radii (2 x 0.7) counts as far.
+// The pose of a simulator state (qpos first).
+gofresh::mujoco::WalkerPose pose_of(const auto& sim) {
+  gofresh::mujoco::WalkerPose q{};
+  for (std::size_t i = 0; i < q.size(); ++i)
+    q[i] = static_cast<double>(sim(static_cast<gofresh::Index>(i)));
+  return q;
+}
+
+json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::EpisodeDataset& data) {
+  constexpr double kFar = 2 * gofresh::mujoco::WalkerGoalEnv::kSuccessThreshold;
+  gofresh::Matrix<double> qpos(9, graph.num_nodes());
+  for (gofresh::Vertex v = 0; v < graph.num_nodes(); ++v)
+    qpos.col(v) = data.sim_state(graph.graph.node(v).state).head(9).cast<double>();
+  const auto q =
+      gofresh::graph_quality(graph.paths, qpos,
+                             [&](const auto& a, const auto& b) {
+                               return gofresh::mujoco::walker_pose_distance(pose_of(a), pose_of(b));
+                             },
+                             {.far_distance = kFar});
+  json j = gofresh::examples::graph_quality_json(q, kFar);
+  gofresh::examples::print_graph_quality("walker", j);
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,6 +107,12 @@ int main(int argc, char** argv) {
             return gofresh::mujoco::generate_walker_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
           },
+      .oracle_distance =
+          [](const gofresh::EpisodeDataset& data, gofresh::Index s, gofresh::Index g) {
+            return gofresh::mujoco::walker_pose_distance(pose_of(data.sim_state(s)),
+                                                         pose_of(data.sim_state(g)));
+          },
+      .graph_quality = graph_quality,
       .pictures = {},
       .report = report};
   return gofresh::examples::pipeline_main(

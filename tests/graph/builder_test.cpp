@@ -2,6 +2,7 @@
 
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/point_umaze.hpp>
+#include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/graph/builder.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
@@ -75,7 +76,9 @@ TEST_CASE("build_graph: node selection equals the sequential definition", "[grap
 TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[graph][builder]") {
   const DriftModel model;
   const auto data = random_walks(40, 60, 2);
-  const auto g = gofresh::build_graph(model, data, {.capacity = 1000});
+  // The paper's rule: NN_out / NN_in over all nodes, as they come.
+  const auto g = gofresh::build_graph(
+      model, data, {.capacity = 1000, .nearest_candidates = 0, .trajectory_consistent = false});
   const Matrix<float> nodes = g.node_embeddings();
   const Vertex n = g.num_nodes();
   REQUIRE(n > 5);
@@ -117,6 +120,17 @@ TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[gr
       REQUIRE(p.size() == static_cast<std::size_t>(g.paths.hops(a, b)) + 1);
     }
   CHECK(g.graph_distance(0, 0) == g.paths.hops(g.nn_out[0], g.nn_in[0]));
+
+  // The default rules: the argmax over the nearest embeddings, then agreement with the
+  // trajectories.
+  const auto d = gofresh::build_graph(model, data, {.capacity = 1000});
+  auto expected = gofresh::nearest_nodes(model, data.observations(), nodes, true,
+                                         gofresh::kDefaultNearestCandidates);
+  std::vector<Index> states;
+  for (const auto& node : d.graph.nodes()) states.push_back(node.state);
+  gofresh::make_trajectory_consistent(data, expected, states);
+  CHECK(d.nn_out == expected.out);
+  CHECK(d.nn_in == expected.in);
 }
 
 TEST_CASE("nearest_nodes: candidates restrict the argmax to the K nearest embeddings",
@@ -170,6 +184,69 @@ TEST_CASE("nearest_nodes: candidates restrict the argmax to the K nearest embedd
                     Catch::Matchers::Contains("candidates"));
   CHECK_THROWS_WITH((gofresh::GraphBuilderConfig{.nearest_candidates = -2}.validate()),
                     Catch::Matchers::Contains("nearest_candidates"));
+}
+
+TEST_CASE("make_trajectory_consistent: a node's states from behind a wall go back",
+          "[graph][builder]") {
+  // Walks along x on two sides of a wall: episodes 0-9 at y = 0 (side A), 10-19 at y = 5
+  // (side B). Nodes every 4 units on each side (A: 0..5, B: 6..11), each made from a state of
+  // its side; states take the node of their side's cell, except that A's states with x in
+  // [8, 12) take B's node there (node 8), as an embedding blind to the wall would make them.
+  EpisodeDataset data(2, 2);
+  gofresh::Rng rng(5);
+  for (Index e = 0; e < 20; ++e) {
+    Matrix<float> obs(2, 201), act(2, 200);
+    obs.col(0) << gofresh::uniform(rng, 0.f, 23.f), e < 10 ? 0.f : 5.f;
+    for (Index t = 0; t < 200; ++t) {
+      act.col(t) << gofresh::uniform(rng, -2.f, 2.f), 0.f;
+      obs.col(t + 1) = obs.col(t) + act.col(t);
+      obs(0, t + 1) = std::clamp(obs(0, t + 1), 0.f, 23.9f);
+    }
+    data.add_episode(obs, act);
+  }
+  auto cell = [](float x) { return static_cast<Vertex>(x / 4); };  // 0..5
+  gofresh::NearestNodes nn;
+  std::vector<Index> node_states(12, -1);
+  for (Index s = 0; s < data.num_states(); ++s) {
+    const auto o = data.observation(s);
+    const bool b = o(1) > 1;
+    const Vertex v = cell(o(0)) + (b || (o(0) >= 8 && o(0) < 12) ? 6 : 0);
+    nn.out.push_back(v);
+    auto& own = node_states[static_cast<std::size_t>(cell(o(0)) + (b ? 6 : 0))];
+    if (own < 0 && (b || cell(o(0)) != 2)) own = s;
+  }
+  node_states[2] = 0;  // A's node 2 has no states left; any state of A will do
+  nn.in = nn.out;
+  const auto before = nn;
+  const auto moved = gofresh::make_trajectory_consistent(data, nn, node_states);
+  CHECK(moved.states_reassigned > 0);
+  CHECK(moved.nodes_with_foreign_visits == 1);
+  CHECK(nn.in == nn.out);
+  for (Index s = 0; s < data.num_states(); ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    const bool b = data.observation(s)(1) > 1;
+    INFO("state " << s << " at x = " << data.observation(s)(0));
+    if (b) {
+      REQUIRE(nn.out[i] == before.out[i]);  // the node's own side keeps its states
+    } else {
+      REQUIRE(nn.out[i] < 6);  // no state of A is left with a node of B
+      // Moved states go to the node they came from or go to, a neighbour of node 8's cell.
+      if (before.out[i] == 8)
+        REQUIRE((nn.out[i] == 1 || nn.out[i] == 3));
+      else
+        REQUIRE(nn.out[i] == before.out[i]);
+    }
+  }
+  // The graph on the repaired nodes has no edge between the sides.
+  const auto edges = gofresh::build_edges(data, nn, 12, {});
+  for (Vertex u = 0; u < 12; ++u)
+    for (const Vertex v : edges.adjacency.out_edges(u)) REQUIRE((u < 6) == (v < 6));
+  // Nearest nodes that agree with the trajectories stay as they are.
+  auto again = nn;
+  CHECK(gofresh::make_trajectory_consistent(data, again, node_states).states_reassigned == 0);
+  CHECK(again.out == nn.out);
+  CHECK_THROWS_WITH(gofresh::make_trajectory_consistent(random_walks(2, 5, 1), nn, node_states),
+                    Catch::Matchers::Contains("nearest nodes for"));
 }
 
 TEST_CASE("build_graph: the graph is joined into one component", "[graph][builder]") {
@@ -236,77 +313,58 @@ TEST_CASE("graph: save/load round trip and npz export", "[graph][builder]") {
 
 namespace {
 
-// Mean graph distance from dataset states within 2 of the start (0, 0) to the states of each
-// room (index 1..4).
-std::array<double, 5> hops_from_start(const gofresh::ReachabilityGraph& g,
-                                      const EpisodeDataset& data) {
-  using gofresh::envs::UMaze;
-  std::array<double, 5> sum{};
-  std::array<int, 5> count{};
-  for (Index s = 0; s < data.num_states(); ++s) {
-    const auto o = data.observation(s);
-    if (std::hypot(o(0), o(1)) > 2.f) continue;
-    for (Index t = s % 1009; t < data.num_states(); t += 1009) {
-      const auto q = data.observation(t);
-      const auto r = static_cast<std::size_t>(UMaze::room_of(q(0), q(1)));
-      sum[r] += g.graph_distance(s, t);
-      ++count[r];
-    }
-  }
-  for (std::size_t r = 1; r <= 4; ++r) sum[r] /= count[r];
-  return sum;
-}
-
 gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs,
-                                       Index nearest_candidates) {
-  gofresh::Rng rng(1);
+                                       std::uint64_t seed) {
+  gofresh::Rng rng(seed);
   gofresh::SiameseRNet<float> net(gofresh::RNetConfig::maze(), rng);
   const gofresh::PairSampler sampler(data, {.tau_reach = 5});
   const auto history = gofresh::train_rnet(
-      net, data, sampler, {.epochs = epochs, .train_pairs = pairs, .val_pairs = 20000, .seed = 1});
+      net, data, sampler,
+      {.epochs = epochs, .train_pairs = pairs, .val_pairs = 20000, .seed = seed});
   REQUIRE(history.back().val_accuracy > 0.9);
-  return gofresh::build_graph(net.fold(), data,
-                              {.capacity = 1000, .nearest_candidates = nearest_candidates});
+  return gofresh::build_graph(net.fold(), data, {.capacity = 1000, .seed = seed});
+}
+
+// The graph follows the U: no edge through a wall, hops ranked like the room-aware oracle
+// distance, and from the start room the rooms come in the order of the U.
+void check_follows_the_maze(const gofresh::ReachabilityGraph& g) {
+  const auto q = gofresh::envs::umaze_graph_quality(g);
+  const auto& h = q.median_hops_from_start_room;
+  INFO("nodes per room " << q.nodes_per_room[0] << " " << q.nodes_per_room[1] << " "
+                         << q.nodes_per_room[2] << " " << q.nodes_per_room[3]);
+  INFO("median hops from room 1 to rooms 1-4: " << h[0] << " " << h[1] << " " << h[2] << " "
+                                                << h[3]);
+  INFO("rank correlation " << q.oracle.rank_correlation << ", far edges " << q.oracle.far_edges
+                           << " of " << q.oracle.edges);
+  for (const Index nodes : q.nodes_per_room) CHECK(nodes > 20);
+  CHECK(q.non_adjacent_room_edges == 0);
+  CHECK(q.oracle.far_edges == 0);
+  CHECK(q.oracle.rank_correlation > 0.9);
+  CHECK(h[1] >= h[0] + 1);
+  CHECK(h[2] >= h[1] + 1);
+  CHECK(h[3] >= h[2] + 1);
 }
 
 }  // namespace
 
-TEST_CASE("build_graph on the U-maze with a trained RNet: coverage and room order",
+// With the default rules (the argmax over the 2 nearest embeddings, nearest nodes made to agree
+// with the trajectories) on a tenth of the paper's data and a tenth of its RNet budget. The
+// paper's rule (argmax over all nodes) gives shortcut edges through the walls on some seeds at
+// this size (571 on seed 1). Measured with the default rules over seeds 1-6 and 1-4 of this
+// size, built with -ffp-contract=off and portably (-march=x86-64), and seeds 0-7 built
+// natively: no edge between non-adjacent rooms, rank correlation 0.956-0.971, median hops from
+// room 1 3 / 5 / 7-8 / 10-11.
+TEST_CASE("build_graph on the U-maze with a trained RNet: the graph follows the maze",
           "[graph][builder][umaze][learning]") {
-  using gofresh::envs::UMaze;
   const auto data =
-      gofresh::envs::generate_umaze_dataset({.episodes = 300, .length = 500, .seed = 1});
-  const auto g = umaze_graph(data, 6, 100000, 0);
-  std::array<int, 5> per_room{};
-  for (const auto& node : g.graph.nodes())
-    ++per_room[static_cast<std::size_t>(UMaze::room_of(node.observation(0), node.observation(1)))];
-  for (int r = 1; r <= 4; ++r) CHECK(per_room[static_cast<std::size_t>(r)] > 5);
-  // Along the U from the start: room 1, then 2, then 3; room 4 beyond room 1. At this size the
-  // shortcuts through the wall between rooms 1 and 4 keep room 4 short of room 3 (see the
-  // next test for the full U).
-  const auto hops = hops_from_start(g, data);
-  INFO("mean hops from the start to rooms 1-4: " << hops[1] << " " << hops[2] << " " << hops[3]
-                                                 << " " << hops[4]);
-  CHECK(hops[2] > hops[1]);
-  CHECK(hops[3] > hops[2]);
-  CHECK(hops[4] > hops[1]);
+      gofresh::envs::generate_umaze_dataset({.episodes = 1000, .length = 1000, .seed = 1});
+  check_follows_the_maze(umaze_graph(data, 20, 250000, 1));
 }
 
-// At the paper's data size and RNet budget. With the paper's argmax over all nodes
-// (nearest_candidates = 0) the trained comparator gives 0.2% of the states a nearest node out
-// of their reach (more than 6 units away, mostly in another room), and the resulting shortcut
-// edges put room 4 about as close to the start as room 2 (mean hops 3.6 / 4.2 / 3.4 to rooms
-// 2 / 3 / 4); with the argmax over the 8 nodes nearest in embedding space the graph has no
-// edge between non-adjacent rooms and follows the U (6.0 / 8.4 / 11.2). Slow (several
-// minutes); run with `graph_test "[slow]"`.
-TEST_CASE("build_graph on the paper's U-maze data: the graph follows the U", "[.slow][umaze]") {
+// At the paper's data size and RNet budget. Slow (several minutes); run with
+// `graph_test "[slow]"`.
+TEST_CASE("build_graph on the paper's U-maze data: the graph follows the maze", "[.slow][umaze]") {
   const auto data =
-      gofresh::envs::generate_umaze_dataset({.episodes = 10000, .length = 1000, .seed = 1});
-  const auto g = umaze_graph(data, 100, 500000, 8);
-  const auto hops = hops_from_start(g, data);
-  INFO("mean hops from the start to rooms 1-4: " << hops[1] << " " << hops[2] << " " << hops[3]
-                                                 << " " << hops[4]);
-  CHECK(hops[2] > hops[1]);
-  CHECK(hops[3] > hops[2]);
-  CHECK(hops[4] > hops[3]);
+      gofresh::envs::generate_umaze_dataset({.episodes = 10000, .length = 1000, .seed = 2});
+  check_follows_the_maze(umaze_graph(data, 100, 500000, 2));
 }

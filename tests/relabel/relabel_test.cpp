@@ -299,6 +299,16 @@ TEST_CASE("Oracle relabeler: dense and sparse rewards", "[relabel]") {
     const double d = distance(data.observation(s.next_state), data.observation(s.goal));
     REQUIRE(s.reward == (d < 0.5 ? 0.f : -1.f));
   }
+  // The same distance on state indices, scaled.
+  auto by_index = [&](Index a, Index b) {
+    return distance(data.observation(a), data.observation(b));
+  };
+  gofresh::OracleRelabeler indexed(data, by_index, gofresh::OracleReward::kDense, 0.5, 0.1);
+  gofresh::fill(indexed, buffer, rng);
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    const Slot& s = buffer.slot(i);
+    REQUIRE(s.reward == Approx(-0.1 * by_index(s.next_state, s.goal)));
+  }
 }
 
 TEST_CASE("ReplayBuffer: minibatches gather the slots' observations", "[relabel][buffer]") {

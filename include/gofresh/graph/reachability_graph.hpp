@@ -44,6 +44,7 @@ struct GraphBuildStats {
   Index states_scanned = 0;
   Index nodes_replaced = 0;
   Index transitions_used = 0;
+  Index states_reassigned = 0;  ///< nearest nodes moved by make_trajectory_consistent
   Index components_before_connection = 0;
   Index connecting_edges = 0;
   double seconds_embed = 0, seconds_nodes = 0, seconds_nearest = 0, seconds_edges = 0,
@@ -94,6 +95,8 @@ struct ReachabilityGraph {
 
 /// Archive kind of a saved ReachabilityGraph.
 inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
+/// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned).
+inline constexpr std::uint32_t kReachabilityGraphVersion = 2;
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
 /// versioned, checksummed file, written atomically.
@@ -119,19 +122,19 @@ inline void save_graph(const std::filesystem::path& path, const ReachabilityGrap
   write_vector(g.paths.hop_table());
   write_vector(g.paths.next_table());
   const auto& s = g.stats;
-  for (const Index v : {s.states_scanned, s.nodes_replaced, s.transitions_used,
+  for (const Index v : {s.states_scanned, s.nodes_replaced, s.transitions_used, s.states_reassigned,
                         s.components_before_connection, s.connecting_edges})
     out.write<std::int64_t>(v);
   for (const double v : {s.seconds_embed, s.seconds_nodes, s.seconds_nearest, s.seconds_edges,
                          s.seconds_connect, s.seconds_paths})
     out.write(v);
-  write_archive(path, kReachabilityGraphKind, 1, out);
+  write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out);
 }
 
 /// Loads a graph written by save_graph, checking every size and index.
 /// @throws IoError naming the file and the field at fault.
 [[nodiscard]] inline ReachabilityGraph load_graph(const std::filesystem::path& path) {
-  auto archive = read_archive(path, kReachabilityGraphKind, 1);
+  auto archive = read_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion);
   ByteReader& in = archive.payload;
   ReachabilityGraph g;
   g.directed = in.read<std::uint8_t>("directed") != 0;
@@ -197,9 +200,9 @@ inline void save_graph(const std::filesystem::path& path, const ReachabilityGrap
   g.paths = ShortestPaths<ReachabilityGraph::Hop>::from_tables(static_cast<Vertex>(n),
                                                                std::move(hops), std::move(next));
   auto& s = g.stats;
-  for (Index* v : {&s.states_scanned, &s.nodes_replaced, &s.transitions_used,
+  for (Index* v : {&s.states_scanned, &s.nodes_replaced, &s.transitions_used, &s.states_reassigned,
                    &s.components_before_connection, &s.connecting_edges})
-    *v = in.read<std::int64_t>("stats");
+    if (v != &s.states_reassigned || archive.version >= 2) *v = in.read<std::int64_t>("stats");
   for (double* v : {&s.seconds_embed, &s.seconds_nodes, &s.seconds_nearest, &s.seconds_edges,
                     &s.seconds_connect, &s.seconds_paths})
     *v = in.read<double>("stats");

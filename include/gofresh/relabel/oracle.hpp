@@ -3,6 +3,8 @@
 /// section 2.14).
 #pragma once
 
+#include <type_traits>
+
 #include "gofresh/core/config.hpp"
 #include "gofresh/relabel/concepts.hpp"
 
@@ -11,8 +13,10 @@ namespace gofresh {
 /// Dense: -distance(s', g); sparse: 0 if distance(s', g) < threshold else -1.
 enum class OracleReward { kDense, kSparse };
 
-/// Uniform transition, uniform dataset goal, reward from `Distance`, a callable
-/// double(const observation&, const observation&) on dataset observation columns; no terminal.
+/// Uniform transition, uniform dataset goal, reward from `Distance`; no terminal. `Distance` is
+/// a callable double(const observation&, const observation&) on dataset observation columns,
+/// or double(Index s, Index g) on dataset state indices (for distances that need more than the
+/// observation, such as simulator states).
 template <class Distance>
 class OracleRelabeler {
  public:
@@ -31,7 +35,12 @@ class OracleRelabeler {
     const std::int64_t t = detail::sample_transition(*data_, rng);
     const std::int64_t s = data_->transition_state(t);
     const std::int64_t g = detail::sample_state(*data_, rng);
-    const double d = distance_(data_->observation(s + 1), data_->observation(g));
+    using Column = decltype(data_->observation(s));
+    double d;
+    if constexpr (std::is_invocable_v<const Distance&, Column, Column>)
+      d = static_cast<double>(distance_(data_->observation(s + 1), data_->observation(g)));
+    else
+      d = static_cast<double>(distance_(static_cast<Index>(s + 1), static_cast<Index>(g)));
     const double r = kind_ == OracleReward::kDense ? -d : (d < threshold_ ? 0.0 : -1.0);
     writer.write({s, s + 1, g, static_cast<float>(scale_ * r), false, SlotKind::kOracle}, t);
   }
