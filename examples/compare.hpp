@@ -24,7 +24,21 @@ struct MethodSummary {
   double anytime = 0;
 };
 
-/// Reads results.json files and averages them per method, in the order methods first appear.
+/// The settings of a run that tell it apart from others: its configuration but for the seed,
+/// the thread count and the method, and the evaluation's planner.
+inline std::map<std::string, std::string> run_settings(const nlohmann::json& j) {
+  std::map<std::string, std::string> s;
+  if (j.contains("config"))
+    for (const auto& [k, v] : j["config"].items())
+      if (k != "seed" && k != "threads" && k != "method") s[k] = v.dump();
+  const auto& eval = j.at("eval");
+  s["planner"] = eval.contains("planner") ? eval.at("planner").get<std::string>() : "none";
+  return s;
+}
+
+/// Reads results.json files and averages them per method and setting, in the order they first
+/// appear: runs are seeds of one row when everything but their seed matches; settings that
+/// differ between the files (a planner, the graph's rule, the dataset size...) name the rows.
 /// @throws IoError naming a file without evaluation results.
 inline std::vector<MethodSummary> summarize_results(const std::vector<std::string>& files,
                                                     const std::string& groups_key) {
@@ -32,11 +46,37 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
   std::map<std::string, std::size_t> index;
   std::map<std::string, std::map<std::string, std::vector<double>>> values;
   std::map<std::string, std::vector<double>> anytime;
+  std::vector<nlohmann::json> runs;
   for (const auto& file : files) {
-    const nlohmann::json j = nlohmann::json::parse(read_file(file));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file(file));
+    } catch (const nlohmann::json::exception& e) {
+      throw IoError(cat(file, ": not a results file (", e.what(), ")"));
+    }
     if (!j.contains("eval") || !j.contains("policy"))
       throw IoError(cat(file, ": no 'eval' results (was the policy stage run?)"));
-    const std::string method = j["policy"]["method"];
+    runs.push_back(j);
+  }
+  std::map<std::string, std::map<std::string, bool>> values_of;  // setting -> distinct values
+  for (const auto& j : runs)
+    for (const auto& [k, v] : run_settings(j)) values_of[k][v] = true;
+  for (const auto& j : runs) {
+    const auto settings = run_settings(j);
+    std::string label = j.at("policy").at("method").get<std::string>();
+    std::string differs;
+    for (const auto& [k, vs] : values_of) {
+      const bool everywhere = std::all_of(runs.begin(), runs.end(), [&](const nlohmann::json& r) {
+        return run_settings(r).contains(k);
+      });
+      if (vs.size() < 2 && everywhere) continue;
+      const auto it = settings.find(k);
+      std::string v = it == settings.end() ? "-" : it->second;
+      v.erase(std::remove(v.begin(), v.end(), '"'), v.end());
+      differs += cat(differs.empty() ? "" : ", ", k, "=", v);
+    }
+    if (!differs.empty()) label += " [" + differs + "]";
+    const std::string& method = label;
     if (!index.contains(method)) {
       index[method] = out.size();
       out.push_back({method, {}, {}, {}, {}, 0});

@@ -61,7 +61,54 @@ inline std::string colour(double t) {
   return buf;
 }
 
+// A value to 3 significant digits, as the logs print them.
+inline std::string significant(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
 }  // namespace detail
+
+/// One episode to draw: the positions driven and, when planned, the waypoints headed for.
+struct EpisodeTrace {
+  std::string label;
+  std::string colour;
+  std::vector<envs::Point2> path;       ///< positions, one per step
+  std::vector<envs::Point2> waypoints;  ///< distinct waypoints in the order they were used
+};
+
+/// The maze walls, the goal, and episodes driven toward it (paths as lines, waypoints as
+/// numbered dots), with a legend.
+inline void draw_episodes_svg(const std::filesystem::path& path, const std::string& title,
+                              envs::Point2 goal, const std::vector<EpisodeTrace>& episodes) {
+  using namespace detail;
+  std::string s = header(title);
+  s += walls();
+  for (std::size_t k = 0; k < episodes.size(); ++k) {
+    const auto& e = episodes[k];
+    std::string points;
+    for (const auto& p : e.path) points += cat(px(p.x), ",", py(p.y), " ");
+    s += cat("<polyline points='", points, "' fill='none' stroke='", e.colour,
+             "' stroke-width='2'/>\n");
+    for (std::size_t w = 0; w < e.waypoints.size(); ++w) {
+      const auto& p = e.waypoints[w];
+      s += cat("<circle cx='", px(p.x), "' cy='", py(p.y), "' r='4' fill='", e.colour,
+               "' fill-opacity='0.5'/><text x='", px(p.x) + 5, "' y='", py(p.y) - 4,
+               "' font-family='sans-serif' font-size='9'>", w + 1, "</text>\n");
+    }
+    if (!e.path.empty())
+      s += cat("<circle cx='", px(e.path.front().x), "' cy='", py(e.path.front().y),
+               "' r='4' fill='black'/>\n");
+    s += cat("<rect x='", 10, "' y='", 10 + 18 * static_cast<double>(k),
+             "' width='12' height='12' fill='", e.colour, "'/><text x='28' y='",
+             21 + 18 * static_cast<double>(k), "' font-family='sans-serif' font-size='12'>",
+             e.label, "</text>\n");
+  }
+  s += cat("<circle cx='", px(goal.x), "' cy='", py(goal.y),
+           "' r='6' fill='none' stroke='red' stroke-width='3'/>\n");
+  write_file_atomic(path, s + "</svg>\n");
+}
 
 /// The maze walls with the graph's nodes (coloured by room) and edges.
 inline void draw_graph_svg(const std::filesystem::path& path, const ReachabilityGraph& g) {
@@ -104,7 +151,8 @@ inline void draw_heatmap_svg(const std::filesystem::path& path, const std::strin
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
-  std::string s = header(cat(title, " (", lo, " .. ", hi, ")"));
+  std::string s =
+      header(cat(title, " (", detail::significant(lo), " .. ", detail::significant(hi), ")"));
   s += walls();
   for (const auto& [x, y, v] : cells)
     s += cat("<rect x='", px(x - kCell / 2), "' y='", py(y - kCell / 2), "' width='",

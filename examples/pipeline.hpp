@@ -14,6 +14,7 @@
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/quality.hpp>
 #include <gofresh/io/dataset_files.hpp>
 #include <gofresh/reachability/pair_sampler.hpp>
@@ -235,6 +236,8 @@ struct PipelineOptions {
   int threads = num_threads();
   std::string out;
   std::string stop_after = "policy";
+  std::string planner = "none";
+  bool eval_only = false;
   CLI::App* compare = nullptr;
   std::vector<std::string> compare_files;
   std::string picture;
@@ -263,6 +266,13 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--seed", o.seed, "random seed");
   app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
   app.add_option("--out", o.out, "output directory");
+  app.add_option("--planner", o.planner,
+                 "evaluation: condition the policy on the goal itself (none) or on waypoints of "
+                 "the graph memory (graph)")
+      ->check(CLI::IsMember({"none", "graph"}));
+  app.add_flag("--eval-only", o.eval_only,
+               "evaluate the method's trained policy (its checkpoint) without training; writes "
+               "OUT/<method>/eval-<planner>.json");
   app.add_option("--stop-after", o.stop_after, "last stage to run")
       ->check(CLI::IsMember({"rnet", "graph", "policy"}));
   o.compare = app.add_subcommand("compare", "tabulate and draw result files of several runs");
@@ -289,6 +299,11 @@ struct EnvironmentSpec {
   /// Optional: how well the graph follows the environment (results.json graph.quality; it
   /// prints its own line).
   std::function<json(const ReachabilityGraph&, const EpisodeDataset&)> graph_quality;
+  /// Optional: pictures of episodes of the trained policy with and without the planner
+  /// (method dir, planner, policy, results).
+  std::function<void(const fs::path&, const GraphPlanner<FoldedRNet<float>>&, const BatchPolicy&,
+                     json&)>
+      planner_pictures;
   /// Optional: pictures of the graph stage (out dir, graph, model, results).
   std::function<void(const fs::path&, const ReachabilityGraph&, const FoldedRNet<float>&, json&)>
       pictures;
@@ -333,8 +348,10 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   results["config"]["nearest_candidates"] = p.graph.nearest_candidates;
   results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
   const fs::path method_dir = out / o.method;
-  const fs::path results_path =
-      o.stop_after == "policy" ? method_dir / "results.json" : out / "results.json";
+  const fs::path results_path = o.stop_after != "policy" ? out / "results.json"
+                                : o.eval_only ? method_dir / ("eval-" + o.planner + ".json")
+                                              : method_dir / "results.json";
+  const bool plan = o.planner == "graph";
   auto finish = [&] {
     fs::create_directories(results_path.parent_path());
     write_json(results_path, results);
@@ -371,15 +388,23 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   const json policy_key = {{"config", run_config},
                            {"settings", settings_json(settings)},
                            {"eval_goals_count", env.num_goals()}};
-  if (!uses_rnet(method)) {
+  PolicyRun run{.dir = method_dir,
+                .method = method,
+                .settings = settings,
+                .groups_key = spec.groups_key,
+                .key = policy_key,
+                .seed = o.seed,
+                .eval_only = o.eval_only,
+                .with_policy = {}};
+  if (!uses_rnet(method) && !plan) {
     if (o.stop_after == "policy")
-      results.update(run_policy_stage<E, FoldedRNet<float>>(
-          spec.program, method_dir, method, data, env, nullptr, nullptr, nullptr, settings,
-          spec.groups_key, policy_key, o.seed));
+      results.update(run_policy_stage<E, FoldedRNet<float>>(spec.program, run, data, env, nullptr,
+                                                            nullptr, nullptr, nullptr));
     return finish();
   }
 
-  // Stage 2: the RNet (the undirected ablation trains a symmetric one).
+  // Stage 2: the RNet (the undirected ablation trains a symmetric one; the planner of the
+  // other methods uses GO-FRESH's).
   const bool directed = method != Method::kUndirected;
   json data_key = o.data_dir.empty() ? json(run_config) : json(o.data_dir);
   if (data_key.is_object())
@@ -400,9 +425,16 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.stop_after == "graph") return finish();
 
   // Stage 4: offline SAC on relabeled data, then evaluation.
-  const Matrix<float> embeddings = embed_states(folded, data);
-  results.update(run_policy_stage(spec.program, method_dir, method, data, env, &graph, &folded,
-                                  &embeddings, settings, spec.groups_key, policy_key, o.seed));
+  const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
+  const GraphPlanner<FoldedRNet<float>> planner(graph, folded,
+                                                {.nearest_candidates = p.graph.nearest_candidates});
+  if (plan && spec.planner_pictures)
+    run.with_policy = [&](const BatchPolicy& policy) {
+      spec.planner_pictures(method_dir, planner, policy, results);
+    };
+  results.update(run_policy_stage(spec.program, run, data, env, &graph, &folded,
+                                  uses_rnet(method) ? &embeddings : nullptr,
+                                  plan ? &planner : nullptr));
   return finish();
 }
 

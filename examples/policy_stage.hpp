@@ -12,6 +12,7 @@
 #include <string>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/reachability_graph.hpp>
 #include <gofresh/relabel/actionable_models.hpp>
 #include <gofresh/relabel/gofresh.hpp>
@@ -168,16 +169,39 @@ inline std::string format_duration(double seconds) {
   return cat(s, "s");
 }
 
-/// Trains a policy with `method` and evaluates it in `env`, in `dir`: metrics per epoch in
-/// dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when dir/checkpoint.json
-/// holds the same `key`), progress with an ETA on stderr. Returns {"policy": ..., "eval": ...,
-/// "eval_history": [...]} for results.json.
+/// A goal-conditioned policy on batches: obs_dim x n observations and goals to act_dim x n
+/// actions.
+using BatchPolicy = std::function<Matrix<float>(const Matrix<float>&, const Matrix<float>&)>;
+
+/// What the policy stage of one method runs.
+struct PolicyRun {
+  fs::path dir;  ///< metrics.jsonl, checkpoint.bin, checkpoint.json
+  Method method;
+  PolicySettings settings;
+  std::string groups_key;  ///< results.json key of the per-group results
+  json key;  ///< what the policy is made from (checkpoints of another key are not used)
+  std::uint64_t seed;
+  bool eval_only = false;  ///< evaluate the checkpoint's policy once, no training
+  /// Optional: called with the trained policy (deterministic actions) at the end.
+  std::function<void(const BatchPolicy&)> with_policy;
+};
+
+/// Trains a policy with `run.method` and evaluates it in `env`, in `run.dir`: metrics per epoch
+/// in dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when dir/checkpoint.json
+/// holds the same key), progress with an ETA on stderr. With a planner, evaluations condition
+/// the policy on its waypoints. With `eval_only` the checkpoint's policy is evaluated once. Returns
+/// {"policy": ..., "eval": ..., "eval_history": [...]} for results.json.
+/// @throws IoError for eval_only without a checkpoint of this key.
 template <GoalEnvironment E, class Model>
-json run_policy_stage(const std::string& program, const fs::path& dir, Method method,
-                      const EpisodeDataset& data, const E& env, const ReachabilityGraph* graph,
-                      const Model* model, const Matrix<float>* embeddings,
-                      const PolicySettings& settings, const std::string& groups_key,
-                      const json& key, std::uint64_t seed) {
+json run_policy_stage(const std::string& program, const PolicyRun& run, const EpisodeDataset& data,
+                      const E& env, const ReachabilityGraph* graph, const Model* model,
+                      const Matrix<float>* embeddings, const GraphPlanner<Model>* planner) {
+  const fs::path& dir = run.dir;
+  const Method method = run.method;
+  const PolicySettings& settings = run.settings;
+  const std::string& groups_key = run.groups_key;
+  const json& key = run.key;
+  const std::uint64_t seed = run.seed;
   fs::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   Rng init(seed ^ 0x5ac);
@@ -218,13 +242,31 @@ json run_policy_stage(const std::string& program, const fs::path& dir, Method me
     const Index first_epoch = trainer.epoch();
     const auto loop_start = std::chrono::steady_clock::now();
     auto evaluate_agent = [&](Agent& a) {
-      return evaluate(
-          env,
-          [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-            return Matrix<float>(a.act(obs, goal));
-          },
-          eval_config);
+      auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+        return Matrix<float>(a.act(obs, goal));
+      };
+      if (planner == nullptr) return evaluate(env, act, eval_config);
+      PlannedPolicy planned(*planner, act);
+      return evaluate(env, planned, eval_config);
     };
+    if (run.eval_only) {
+      if (trainer.epoch() == 0)
+        throw IoError(cat(checkpoint, ": no trained ", method_name(method),
+                          " policy of these settings to evaluate (train it first)"));
+      const EvaluationResult r = evaluate_agent(agent);
+      json e = evaluation_json(r, groups_key);
+      e["epoch"] = trainer.epoch() - 1;
+      out["eval"] = e;
+      std::fprintf(stderr, "%s: %s eval of epoch %lld: final success %.3f  distance %.3g\n",
+                   program.c_str(), method_name(method).c_str(),
+                   static_cast<long long>(trainer.epoch()), r.overall.final_success,
+                   r.overall.final_distance);
+      if (run.with_policy)
+        run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
+          return Matrix<float>(agent.act(obs, goal));
+        });
+      return;
+    }
     while (!trainer.done()) {
       const EpochReport r = trainer.run_epoch(evaluate_agent);
       json line = {{"epoch", r.epoch},
@@ -274,7 +316,12 @@ json run_policy_stage(const std::string& program, const fs::path& dir, Method me
       }
     }
     if (!out.contains("eval") && !history.empty()) out["eval"] = history.back();
+    if (run.with_policy)
+      run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
+        return Matrix<float>(agent.act(obs, goal));
+      });
   });
+  if (out.contains("eval")) out["eval"]["planner"] = planner != nullptr ? "graph" : "none";
   out["policy"] = {
       {"method", method_name(method)},
       {"settings", settings_json(settings)},

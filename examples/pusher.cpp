@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
             return hand_puck_distance(data.observation(s), data.observation(g));
           },
       .graph_quality = graph_quality,
+      .planner_pictures = {},
       .pictures = {},
       .report = report};
   return gofresh::examples::pipeline_main(

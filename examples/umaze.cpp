@@ -120,6 +120,45 @@ void pictures(const fs::path& out, const gofresh::ReachabilityGraph& graph,
   results["graph"]["pictures"] = {"graph.svg", "reward_rnet.svg", "reward_graph.svg"};
 }
 
+// One episode toward a goal in room 4 with and without the planner: the paths driven and the
+// waypoints (DIR/<method>/planner.svg).
+void planner_pictures(const fs::path& dir,
+                      const gofresh::GraphPlanner<gofresh::FoldedRNet<float>>& planner,
+                      const gofresh::examples::BatchPolicy& policy, json& results) {
+  using gofresh::envs::Point2;
+  const gofresh::envs::MazeGoal goal{{20, -4, 0}, 4};
+  std::vector<gofresh::examples::EpisodeTrace> traces;
+  for (const bool plan : {false, true}) {
+    gofresh::envs::UMazeGoalEnv env({goal});
+    gofresh::Rng rng(7);
+    env.reset(rng, 0);
+    auto ep = planner.start(env.goal_observation());
+    gofresh::examples::EpisodeTrace trace{
+        plan ? "with the planner" : "goal only", plan ? "#1f77b4" : "#ff7f0e", {}, {}};
+    gofresh::Vertex last = -1;
+    for (Index t = 0; t < env.max_steps(); ++t) {
+      const gofresh::Vector<float> obs = env.observation();
+      trace.path.push_back({obs(0), obs(1)});
+      const gofresh::Vector<float> target =
+          plan ? planner.goal_for(ep, obs) : env.goal_observation();
+      if (plan && ep.waypoint >= 0 && ep.waypoint != last) {
+        const auto& w = planner.graph().graph.node(ep.waypoint).observation;
+        trace.waypoints.push_back({w(0), w(1)});
+        last = ep.waypoint;
+      }
+      env.step(gofresh::Vector<float>(policy(Matrix<float>(obs), Matrix<float>(target)).col(0)));
+    }
+    const gofresh::Vector<float> obs = env.observation();
+    trace.path.push_back({obs(0), obs(1)});
+    trace.label +=
+        gofresh::cat(": final distance ", gofresh::examples::detail::significant(env.distance()));
+    traces.push_back(std::move(trace));
+  }
+  gofresh::examples::draw_episodes_svg(dir / "planner.svg", "toward a goal in room 4",
+                                       {goal.pose.x, goal.pose.y}, traces);
+  results["planner_pictures"] = {"planner.svg"};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -146,6 +185,7 @@ int main(int argc, char** argv) {
             return gofresh::envs::UMaze::oracle_distance({a(0), a(1)}, {b(0), b(1)});
           },
       .graph_quality = graph_quality,
+      .planner_pictures = planner_pictures,
       .pictures = pictures,
       .report = {}};
   return gofresh::examples::pipeline_main(

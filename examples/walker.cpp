@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
                                                          pose_of(data.sim_state(g)));
           },
       .graph_quality = graph_quality,
+      .planner_pictures = {},
       .pictures = {},
       .report = report};
   return gofresh::examples::pipeline_main(

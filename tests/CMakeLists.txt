@@ -45,6 +45,7 @@ gofresh_add_test(graph_test
   graph/storage_test.cpp
   graph/paths_test.cpp
   graph/quality_test.cpp
+  graph/planner_test.cpp
   graph/builder_test.cpp)
 
 gofresh_add_test(relabel_test

@@ -138,6 +138,35 @@ TEST_CASE("npz: damaged files are rejected with the file and entry named", "[io]
     CHECK_THROWS_WITH(npz.at("zzz"), Contains("savez.npz") && Contains("'zzz'"));
   }
   SECTION("not a zip at all") { CHECK_THROWS_WITH(load(std::string(100, 'x')), Contains("zip")); }
+  SECTION("a zip64 record in a file too short to hold one") {
+    // A zip64 locator (20 bytes) and an end record whose entry count asks for zip64: 42 bytes.
+    std::string tiny(42, '\0');
+    tiny.replace(0, 4, "PK\x06\x07");
+    tiny.replace(20, 4, "PK\x05\x06");
+    tiny[30] = tiny[31] = '\xFF';  // entry count 0xFFFF
+    CHECK_THROWS_WITH(load(tiny), Contains("zip64"));
+    for (std::size_t size = 22; size < 60; ++size) {
+      std::string t(size, '\0');
+      t.replace(size - 22, 4, "PK\x05\x06");
+      t[size - 12] = t[size - 11] = '\xFF';
+      if (size >= 42) t.replace(size - 42, 4, "PK\x06\x07");
+      CHECK_THROWS_AS(load(t), IoError);
+    }
+  }
+  SECTION("a member that declares more than its data can inflate to") {
+    std::string zip = gofresh::io::build_zip({{"a.npy", std::string(5000, 'a')}}, true);
+    const auto entries = gofresh::io::list_zip(zip, "zip");
+    REQUIRE(entries.size() == 1);
+    REQUIRE(entries[0].method == 8);
+    // Declare 4 GiB - 16 in the local header and the central directory.
+    auto put32 = [&](std::size_t at, std::uint32_t v) {
+      for (int k = 0; k < 4; ++k)
+        zip[at + static_cast<std::size_t>(k)] = static_cast<char>(v >> (8 * k));
+    };
+    put32(zip.find("PK\x03\x04") + 22, 0xFFFFFFF0U);
+    put32(zip.find("PK\x01\x02") + 24, 0xFFFFFFF0U);
+    CHECK_THROWS_WITH(load(zip), Contains("a.npy") && Contains("can inflate to"));
+  }
 }
 
 TEST_CASE("npy: hostile headers are rejected", "[io][npy]") {

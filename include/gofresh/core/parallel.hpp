@@ -1,5 +1,5 @@
 /// @file
-/// Thread-count control and deterministic parallel loops (OpenMP when available).
+/// Thread-count control and deterministic parallel loops.
 ///
 /// Work is split into chunks whose boundaries depend only on the problem size, never on the
 /// number of threads, so per-chunk results (and per-chunk random streams) are identical on any
@@ -7,11 +7,10 @@
 #pragma once
 
 #include <algorithm>
-#include <exception>
-#include <mutex>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/floating_point.hpp"
+#include "gofresh/core/thread_pool.hpp"
 #include "gofresh/core/types.hpp"
 
 #if defined(_OPENMP)
@@ -20,45 +19,32 @@
 
 namespace gofresh {
 
-/// Number of threads parallel loops use.
-[[nodiscard]] inline int num_threads() noexcept {
-#if defined(_OPENMP)
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
+/// The most threads set_num_threads accepts.
+inline constexpr int kMaxThreads = 1024;
 
-/// Sets the number of threads parallel loops use (and Eigen's products, which use OpenMP).
-/// @throws std::invalid_argument if n < 1.
+/// Number of threads parallel loops use (the calling thread included).
+[[nodiscard]] inline int num_threads() noexcept { return detail::ThreadPool::instance().threads(); }
+
+/// Sets the number of threads parallel loops use, and OpenMP's (which Eigen's products use
+/// outside the library's loops).
+/// @throws std::invalid_argument if n < 1 or n > kMaxThreads.
 inline void set_num_threads(int n) {
-  GOFRESH_EXPECTS(n >= 1, cat("set_num_threads: thread count must be >= 1, got ", n));
+  GOFRESH_EXPECTS(n >= 1 && n <= kMaxThreads,
+                  cat("set_num_threads: thread count must be in [1, ", kMaxThreads, "], got ", n));
+  detail::ThreadPool::instance().resize(n);
 #if defined(_OPENMP)
   omp_set_num_threads(n);
 #endif
 }
 
-/// Calls `body(i)` for every i in [0, n), possibly in parallel. The first exception thrown by
-/// any call is rethrown on the calling thread after the loop. Every call runs under the calling
-/// thread's subnormal mode (see floating_point.hpp).
+/// Calls `body(i)` for every i in [0, n), possibly in parallel (see thread_pool.hpp). The first
+/// exception thrown by any call is rethrown on the calling thread after the loop. Every call
+/// runs under the calling thread's subnormal mode (see floating_point.hpp), with Eigen's own
+/// threading off.
 template <class Body>
 void parallel_for(Index n, Body&& body) {
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const bool flush = flushes_denormals();
-#if defined(_OPENMP)
-#pragma omp parallel for schedule(dynamic, 1) if (n > 1)
-#endif
-  for (Index i = 0; i < n; ++i) {
-    const ScopedFlushDenormals fp(flush);
-    try {
-      body(i);
-    } catch (...) {
-      const std::lock_guard lock(error_mutex);
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
+  auto call = [&](Index i) { body(i); };
+  detail::ThreadPool::instance().run(n, detail::ItemFunction(call), flushes_denormals());
 }
 
 /// Calls `body(chunk, begin, end)` over [0, n) cut into chunks of `chunk_size` items (the last

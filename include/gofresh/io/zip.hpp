@@ -5,9 +5,12 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +29,9 @@ struct ZipEntry {
   std::uint64_t size = 0;
   std::uint64_t data_offset = 0;  ///< start of the member's data in the archive
 };
+
+/// The largest expansion of a deflate stream (its output per input byte, about 1032).
+inline constexpr std::uint64_t kMaxDeflateRatio = 1032;
 
 namespace detail {
 
@@ -78,7 +84,8 @@ inline void put32(std::string& out, std::uint32_t v) {
     // zip64: the locator precedes the EOCD and points at the zip64 EOCD record.
     if (eocd < 20 || le32(zip, eocd - 20) != 0x07064b50U) fail("missing zip64 locator");
     const std::uint64_t z64 = le64(zip, eocd - 12);
-    if (z64 > zip.size() - 56 || le32(zip, static_cast<std::size_t>(z64)) != 0x06064b50U)
+    if (zip.size() < 56 || z64 > zip.size() - 56 ||
+        le32(zip, static_cast<std::size_t>(z64)) != 0x06064b50U)
       fail("bad zip64 end-of-central-directory record");
     count = le64(zip, static_cast<std::size_t>(z64) + 32);
     cd_size = le64(zip, static_cast<std::size_t>(z64) + 40);
@@ -130,7 +137,8 @@ inline void put32(std::string& out, std::uint32_t v) {
       }
       x += 4 + len;
     }
-    if (local > zip.size() - 30 || le32(zip, static_cast<std::size_t>(local)) != 0x04034b50U)
+    if (zip.size() < 30 || local > zip.size() - 30 ||
+        le32(zip, static_cast<std::size_t>(local)) != 0x04034b50U)
       fail(cat("entry '", e.name, "': bad local header"));
     const std::size_t lp = static_cast<std::size_t>(local);
     const std::size_t local_name_len = le16(zip, lp + 26);
@@ -167,14 +175,29 @@ inline void put32(std::string& out, std::uint32_t v) {
   auto fail = [&](const std::string& what) {
     throw IoError(cat(source, ": entry '", e.name, "': ", what));
   };
-  if (e.size > (std::uint64_t{1} << 40)) fail(cat("implausible size ", e.size));
+  // Deflate expands at most 1032:1, so a larger declared size is a lie; and memory grows with
+  // what actually inflates, never with what the header declares.
+  if (e.method == 8 && e.size > e.compressed_size * kMaxDeflateRatio + 1024)
+    fail(cat("declares ", e.size, " bytes, more than its ", e.compressed_size,
+             " compressed bytes can inflate to"));
   const std::string_view packed = zip.substr(static_cast<std::size_t>(e.data_offset),
                                              static_cast<std::size_t>(e.compressed_size));
   std::string out;
+  auto grow = [&](std::size_t size) {
+    try {
+      out.resize(size);
+    } catch (const std::bad_alloc&) {
+      fail(cat("out of memory for its ", e.size, " bytes"));
+    } catch (const std::length_error&) {
+      fail(cat("out of memory for its ", e.size, " bytes"));
+    }
+  };
   if (e.method == 0) {
-    out.assign(packed);
+    grow(packed.size());
+    std::copy(packed.begin(), packed.end(), out.begin());
   } else {
-    out.resize(static_cast<std::size_t>(e.size));
+    constexpr std::size_t kFirst = std::size_t{1} << 24;
+    grow(static_cast<std::size_t>(std::min<std::uint64_t>(e.size, kFirst)));
     z_stream zs{};
     if (inflateInit2(&zs, -MAX_WBITS) != Z_OK) fail("zlib initialisation failed");
     std::size_t in_done = 0;
@@ -183,6 +206,8 @@ inline void put32(std::string& out, std::uint32_t v) {
     // zlib counts in 32-bit units: feed large members in pieces.
     constexpr std::size_t kPiece = 1U << 30;
     while (rc == Z_OK) {
+      if (out_done == out.size() && out.size() < e.size)
+        grow(static_cast<std::size_t>(std::min<std::uint64_t>(e.size, 2 * out.size())));
       zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(packed.data() + in_done));
       zs.avail_in = static_cast<uInt>(std::min(kPiece, packed.size() - in_done));
       zs.next_out = reinterpret_cast<Bytef*>(out.data() + out_done);
@@ -196,7 +221,7 @@ inline void put32(std::string& out, std::uint32_t v) {
     }
     inflateEnd(&zs);
     if (rc != Z_STREAM_END) fail(cat("corrupt deflate stream (zlib error ", rc, ")"));
-    if (out_done != out.size()) fail(cat("inflated to ", out_done, " bytes, expected ", e.size));
+    if (out_done != e.size) fail(cat("inflated to ", out_done, " bytes, expected ", e.size));
   }
   if (out.size() != e.size) fail("size mismatch");
   if (crc32(out) != e.crc) fail("CRC-32 mismatch (corrupted data)");

@@ -7,6 +7,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/parameter.hpp"
 
@@ -49,6 +50,7 @@ class Adam {
       m_.push_back(Matrix<S>::Zero(p.value->rows(), p.value->cols()));
       v_.push_back(Matrix<S>::Zero(p.value->rows(), p.value->cols()));
     }
+    slices_ = parameter_slices(params_);
   }
 
   /// Applies one update from the current gradients (which are left as they are).
@@ -62,11 +64,13 @@ class Adam {
     const double bias2 = 1.0 - std::pow(config_.beta2, static_cast<double>(t_));
     const auto step_size = static_cast<S>(config_.lr / bias1);
     const auto sqrt_bias2 = static_cast<S>(std::sqrt(bias2));
-    for (std::size_t i = 0; i < params_.size(); ++i) {
-      auto theta = params_[i].value->array();
-      auto g = params_[i].grad->array();
-      auto m = m_[i].array();
-      auto v = v_[i].array();
+    // Element-wise, so the slices can go to any thread.
+    parallel_for(static_cast<Index>(slices_.size()), [&](Index k) {
+      const ParameterSlice& sl = slices_[static_cast<std::size_t>(k)];
+      auto theta = slice_of(*params_[sl.index].value, sl);
+      auto g = slice_of(*params_[sl.index].grad, sl);
+      auto m = slice_of(m_[sl.index], sl);
+      auto v = slice_of(v_[sl.index], sl);
       if (wd != S(0)) {
         m = b1 * m + (S(1) - b1) * (g + wd * theta);
         v = b2 * v + (S(1) - b2) * (g + wd * theta).square();
@@ -75,7 +79,7 @@ class Adam {
         v = b2 * v + (S(1) - b2) * g.square();
       }
       theta -= step_size * m / (v.sqrt() / sqrt_bias2 + eps);
-    }
+    });
   }
 
   /// Zeroes the gradients of the optimised parameters.
@@ -117,6 +121,7 @@ class Adam {
   std::vector<Parameter<S>> params_;
   AdamConfig config_;
   std::vector<Matrix<S>> m_, v_;
+  std::vector<ParameterSlice> slices_;
   long long t_ = 0;
 };
 

@@ -34,19 +34,13 @@ inline constexpr Index kBatchChunk = 256;
 /// the calling thread's subnormal mode.
 template <class Body>
 void for_each_batch_chunk(Index cols, Body&& body) {
-  const Index chunks = num_batch_chunks(cols);
   const Index w = batch_chunk(cols);
-  const bool flush = flushes_denormals();
-  // Always open a team (no `if` clause): inside one Eigen evaluates products sequentially,
-  // whose blocking then does not depend on the thread count.
-#if defined(_OPENMP)
-#pragma omp parallel for schedule(static)
-#endif
-  for (Index c = 0; c < chunks; ++c) {
-    const ScopedFlushDenormals fp(flush);
+  // Even a single chunk goes through parallel_for: Eigen then evaluates its products
+  // sequentially, whose blocking does not depend on the thread count.
+  parallel_for(num_batch_chunks(cols), [&](Index c) {
     const Index begin = c * w;
     body(c, begin, std::min(cols, begin + w) - begin);
-  }
+  });
 }
 
 }  // namespace gofresh::nn

@@ -91,7 +91,11 @@ class Linear {
           dy.middleCols(c0, n) * x.middleCols(c0, n).transpose();
       if (input_grad) dx_.middleCols(c0, n).noalias() = w_.transpose() * dy.middleCols(c0, n);
     });
-    for (const auto& part : parts_w_) dw_ += part;
+    // The partial products in chunk order, a block of dW's columns per work item.
+    parallel_for_chunks(dw_.cols(), kReduceColumns, [&](Index, Index b, Index e) {
+      auto block = dw_.middleCols(b, e - b);
+      for (const auto& part : parts_w_) block += part.middleCols(b, e - b);
+    });
     db_.col(0) += dy.rowwise().sum();
     return input_grad ? dx_ : empty_;
   }
@@ -127,6 +131,9 @@ class Linear {
   [[nodiscard]] const Matrix<S>& bias_grad() const noexcept { return db_; }
 
  private:
+  // Columns of dW per work item when summing the per-chunk partial products.
+  static constexpr Index kReduceColumns = 64;
+
   Matrix<S> w_, b_, dw_, db_;
   const Matrix<S>* x_ = nullptr;
   Matrix<S> y_, dx_, empty_;

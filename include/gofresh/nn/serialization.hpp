@@ -8,6 +8,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
 #include "gofresh/nn/concepts.hpp"
 
 namespace gofresh::nn {
@@ -102,12 +103,16 @@ void polyak_update(M& target, M& source, double tau) {
   GOFRESH_EXPECTS(t.size() == s.size(),
                   cat("polyak_update: ", t.size(), " vs ", s.size(), " parameters"));
   const auto a = static_cast<S>(tau);
-  for (std::size_t i = 0; i < t.size(); ++i) {
+  for (std::size_t i = 0; i < t.size(); ++i)
     GOFRESH_EXPECTS(
         t[i].value->rows() == s[i].value->rows() && t[i].value->cols() == s[i].value->cols(),
         cat("polyak_update: shape mismatch at '", t[i].name, "'"));
-    *t[i].value = *t[i].value * (S(1) - a) + *s[i].value * a;
-  }
+  const auto slices = parameter_slices(t);
+  parallel_for(static_cast<Index>(slices.size()), [&](Index k) {
+    const ParameterSlice& sl = slices[static_cast<std::size_t>(k)];
+    auto target_part = slice_of(*t[sl.index].value, sl);
+    target_part = target_part * (S(1) - a) + slice_of(*s[sl.index].value, sl) * a;
+  });
 }
 
 }  // namespace gofresh::nn

@@ -1,0 +1,222 @@
+/// @file
+/// Test-time planning over the graph memory: the waypoint a goal-conditioned policy should head
+/// for on the way to a far goal (in the spirit of Search on the Replay Buffer, Eysenbach et al.
+/// 2019, and Sparse Graphical Memory, Emmons et al. 2020).
+#pragma once
+
+#include <algorithm>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
+#include "gofresh/core/types.hpp"
+#include "gofresh/graph/builder.hpp"
+#include "gofresh/graph/reachability_graph.hpp"
+#include "gofresh/reachability/concepts.hpp"
+#include "gofresh/reachability/node_query.hpp"
+
+namespace gofresh {
+
+/// GraphPlanner settings.
+struct GraphPlannerConfig {
+  /// How a new state finds its node: the argmax of R over the K nodes nearest in embedding
+  /// space, as the graph builder does (use the value the graph was built with; 0 = all nodes).
+  Index nearest_candidates = kDefaultNearestCandidates;
+  /// A waypoint or the goal is within reach of the state when R(state -> it) exceeds this logit
+  /// (0: sigmoid 0.5, the reachability network's own decision).
+  double reach_logit = 0.0;
+
+  /// @throws std::invalid_argument naming the bad field.
+  void validate() const {
+    GOFRESH_EXPECTS(
+        nearest_candidates >= 0,
+        cat("GraphPlannerConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
+    GOFRESH_EXPECTS(std::isfinite(reach_logit),
+                    cat("GraphPlannerConfig: reach_logit must be finite, got ", reach_logit));
+  }
+};
+
+/// What the planner keeps of one episode: its goal and the waypoint it heads for.
+struct PlannerEpisode {
+  Vector<float> goal;      ///< the goal observation
+  Vector<float> goal_emb;  ///< its embedding (in the model's scalar type, as float)
+  Vertex goal_node = -1;   ///< NN_in(goal)
+  Vertex waypoint = -1;    ///< the node headed for; -1 when heading for the goal itself
+  Index replans = 0;       ///< times the waypoint was chosen afresh from the state's node
+};
+
+/// Chooses, at each step of an episode, the goal to condition a goal-conditioned policy on:
+/// a node of the graph memory on the shortest path to the goal, or the goal itself once it is
+/// near.
+///
+/// The rule, for a state s and the episode's goal g with g_node = NN_in(g):
+/// - if R(s -> g) exceeds `reach_logit`, or NN_out(s) is at most one hop from g_node, or g_node
+///   cannot be reached from NN_out(s) in the graph: the goal itself (the policy on its own);
+/// - otherwise the episode's waypoint, chosen as the next node on the shortest path from
+///   NN_out(s) to g_node, and chosen afresh when the state's node is already closer to the goal
+///   than the waypoint (the policy overshot, or was pushed back); a waypoint within reach
+///   (R(s -> waypoint) > `reach_logit`) is passed for the next one along the path, and
+///   reaching g_node's predecessor hands over to the goal.
+///
+/// It keeps per-episode state (PlannerEpisode: the waypoint), not a stateless query: nearest
+/// nodes of consecutive states flicker between neighbouring nodes, and a waypoint chosen afresh
+/// at every step would flicker with them; holding it until it is within reach (or passed) keeps
+/// the policy on one sub-goal at a time. NN_out / NN_in of new states follow the builder's rule
+/// (`nearest_candidates`) from the model alone.
+///
+/// Cost per state and step: one embedding, one distance per node (num_nodes x feature size
+/// multiply-adds), the model's logits against every node (its fast path when it has one), and
+/// one or two pair logits; the path itself is O(1) per hop from the memory's next-hop table.
+/// The planner is const after construction and may serve several threads, each with its own
+/// episodes.
+template <ReachabilityModel M>
+class GraphPlanner {
+ public:
+  using S = typename M::scalar_type;
+
+  /// The graph and the model must outlive the planner.
+  /// @throws std::invalid_argument for a bad config or an empty graph.
+  GraphPlanner(const ReachabilityGraph& graph, const M& model, GraphPlannerConfig config = {})
+      : graph_(&graph),
+        model_(&model),
+        config_(config),
+        query_(model, graph.node_embeddings().template cast<S>()) {
+    config_.validate();
+    GOFRESH_EXPECTS(graph.num_nodes() >= 1, "GraphPlanner: the graph has no nodes");
+    nodes_t_ = query_.nodes().transpose();
+    node_sq_ = query_.nodes().colwise().squaredNorm().transpose();
+  }
+
+  [[nodiscard]] const GraphPlannerConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const ReachabilityGraph& graph() const noexcept { return *graph_; }
+
+  /// Starts an episode toward the goal observation `goal`.
+  [[nodiscard]] PlannerEpisode start(const Vector<float>& goal) const {
+    PlannerEpisode ep;
+    ep.goal = goal;
+    const Matrix<S> emb = model_->embed(Matrix<S>(goal.template cast<S>()));
+    ep.goal_emb = emb.col(0).template cast<float>();
+    RowVector<S> scratch;
+    ep.goal_node = node_of(emb.col(0), Direction::kIn, scratch);
+    return ep;
+  }
+
+  /// The goal to condition the policy on at observation `obs` (the single-state form, for a
+  /// robot's control loop); updates the episode's waypoint.
+  [[nodiscard]] Vector<float> goal_for(PlannerEpisode& ep, const Vector<float>& obs) const {
+    const Matrix<S> emb = model_->embed(Matrix<S>(obs.template cast<S>()));
+    RowVector<S> scratch;
+    return target(ep, emb.col(0), scratch);
+  }
+
+  /// The batch form (for lockstep evaluation): column k of `obs` is a state of `episodes[k]`;
+  /// returns one goal per column. Embeds all states in one call and decides in parallel.
+  /// @throws std::invalid_argument if the counts differ.
+  [[nodiscard]] Matrix<float> goals_for(std::span<PlannerEpisode> episodes,
+                                        const Matrix<float>& obs) const {
+    GOFRESH_EXPECTS(static_cast<Index>(episodes.size()) == obs.cols(),
+                    cat("GraphPlanner::goals_for: ", episodes.size(), " episodes for ", obs.cols(),
+                        " observations"));
+    const Matrix<S> emb = model_->embed(Matrix<S>(obs.template cast<S>()));
+    Matrix<float> out(obs.rows(), obs.cols());
+    parallel_for_chunks(obs.cols(), 16, [&](Index, Index b, Index e) {
+      RowVector<S> scratch;
+      for (Index k = b; k < e; ++k)
+        out.col(k) = target(episodes[static_cast<std::size_t>(k)], emb.col(k), scratch);
+    });
+    return out;
+  }
+
+  /// The node the builder's rule gives an embedding in `direction` (NN_out or NN_in).
+  template <class Derived>
+  [[nodiscard]] Vertex node_of(const Eigen::MatrixBase<Derived>& e, Direction direction,
+                               RowVector<S>& scratch) const {
+    query_.logits(e, direction, scratch);
+    const Index n = query_.num_nodes();
+    const Index k = config_.nearest_candidates;
+    if (k > 0 && k < n) {
+      // Squared distances up to |e|^2, which does not change their order (as nearest_nodes).
+      Vector<S> dist = node_sq_ - S(2) * (nodes_t_ * e.derived().template cast<S>());
+      std::vector<S> smallest;
+      const S radius = detail::kth_smallest(dist, k, smallest);
+      for (Index j = 0; j < n; ++j)
+        if (dist(j) > radius) scratch(j) = -std::numeric_limits<S>::infinity();
+    }
+    const S top = scratch.maxCoeff();
+    Index best = 0;
+    while (best + 1 < n && !(scratch(best) >= top)) ++best;
+    return static_cast<Vertex>(best);
+  }
+
+ private:
+  template <class Derived>
+  [[nodiscard]] bool within_reach(const Eigen::MatrixBase<Derived>& e,
+                                  const Vector<float>& to) const {
+    const Matrix<S> from = e.derived().template cast<S>();
+    const Matrix<S> dest = to.template cast<S>();
+    return static_cast<double>(model_->logits(from, dest)(0)) > config_.reach_logit;
+  }
+
+  template <class Derived>
+  Vector<float> target(PlannerEpisode& ep, const Eigen::MatrixBase<Derived>& e,
+                       RowVector<S>& scratch) const {
+    const auto& paths = graph_->paths;
+    const Vertex here = node_of(e, Direction::kOut, scratch);
+    const Vertex g = ep.goal_node;
+    if (!paths.reachable(here, g) || paths.hops(here, g) <= 1 || within_reach(e, ep.goal_emb)) {
+      ep.waypoint = -1;
+      return ep.goal;
+    }
+    if (ep.waypoint < 0 || !paths.reachable(ep.waypoint, g) ||
+        paths.hops(here, g) < paths.hops(ep.waypoint, g)) {
+      ep.waypoint = paths.next_hop(here, g);
+      ++ep.replans;
+    }
+    while (ep.waypoint != g && within_reach(e, graph_->graph.node(ep.waypoint).embedding))
+      ep.waypoint = paths.next_hop(ep.waypoint, g);
+    if (ep.waypoint == g) {
+      ep.waypoint = -1;
+      return ep.goal;
+    }
+    return graph_->graph.node(ep.waypoint).observation;
+  }
+
+  const ReachabilityGraph* graph_;
+  const M* model_;
+  GraphPlannerConfig config_;
+  NodeQuery<M> query_;
+  Matrix<S> nodes_t_;
+  Vector<S> node_sq_;
+};
+
+/// A policy that heads for the planner's waypoints: wraps `policy(obs, goal)` (batched, as
+/// `evaluate` calls it) so that each column's goal is replaced by the planner's choice. The
+/// episodes start at the first call (their goals are that call's goals); call reset() before
+/// the next evaluation.
+template <ReachabilityModel M, class Policy>
+class PlannedPolicy {
+ public:
+  PlannedPolicy(const GraphPlanner<M>& planner, Policy policy)
+      : planner_(&planner), policy_(std::move(policy)) {}
+
+  Matrix<float> operator()(const Matrix<float>& obs, const Matrix<float>& goals) {
+    if (static_cast<Index>(episodes_.size()) != goals.cols()) {
+      episodes_.clear();
+      for (Index k = 0; k < goals.cols(); ++k)
+        episodes_.push_back(planner_->start(Vector<float>(goals.col(k))));
+    }
+    return policy_(obs, planner_->goals_for(episodes_, obs));
+  }
+
+  void reset() { episodes_.clear(); }
+  [[nodiscard]] const std::vector<PlannerEpisode>& episodes() const noexcept { return episodes_; }
+
+ private:
+  const GraphPlanner<M>* planner_;
+  Policy policy_;
+  std::vector<PlannerEpisode> episodes_;
+};
+
+}  // namespace gofresh

@@ -1,0 +1,174 @@
+#include <catch2/catch.hpp>
+
+#include <gofresh/graph/adjacency_list.hpp>
+#include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/planner.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "support/toy_data.hpp"
+
+using gofresh::Index;
+using gofresh::Matrix;
+using gofresh::Vector;
+using gofresh::Vertex;
+
+namespace {
+
+// Reachable within 2 units (logit 2 - distance); embeddings are the 2-D states themselves.
+struct NearModel : gofresh::test::DriftModel {
+  NearModel() : gofresh::test::DriftModel{.radius = 2.0f, .drift = 0.0f} {}
+};
+
+Vector<float> point(float x, float y) { return (Vector<float>(2) << x, y).finished(); }
+
+// A memory over the given node positions with two-way edges between the listed pairs.
+gofresh::ReachabilityGraph memory(const std::vector<Vector<float>>& at,
+                                  const std::vector<std::pair<Vertex, Vertex>>& links) {
+  std::vector<gofresh::MemoryNode> nodes;
+  for (std::size_t v = 0; v < at.size(); ++v)
+    nodes.push_back({static_cast<Index>(v), at[v], at[v]});
+  gofresh::AdjacencyList a(static_cast<Vertex>(at.size()));
+  for (const auto& [u, v] : links) {
+    a.add_edge(u, v);
+    a.add_edge(v, u);
+  }
+  gofresh::ReachabilityGraph g;
+  g.graph = gofresh::Graph<gofresh::MemoryNode, gofresh::CSRGraph>(nodes, gofresh::CSRGraph(a));
+  g.paths = gofresh::ShortestPaths<gofresh::ReachabilityGraph::Hop>(g.graph.topology());
+  return g;
+}
+
+// Nodes every 3 units on a line, x = 0, 3, ..., 27, linked in a chain.
+gofresh::ReachabilityGraph line_memory() {
+  std::vector<Vector<float>> at;
+  std::vector<std::pair<Vertex, Vertex>> links;
+  for (Vertex v = 0; v < 10; ++v) {
+    at.push_back(point(3.0f * static_cast<float>(v), 0));
+    if (v > 0) links.emplace_back(v - 1, v);
+  }
+  return memory(at, links);
+}
+
+bool same(const Vector<float>& a, const Vector<float>& b) { return (a - b).norm() < 1e-6f; }
+
+}  // namespace
+
+TEST_CASE("GraphPlanner: waypoints follow the path and advance when within reach",
+          "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model);
+  auto ep = planner.start(point(27, 0));
+  CHECK(ep.goal_node == 9);
+  // At node 0: the next node on the path, node 1 (3 units away, not within reach).
+  CHECK(same(planner.goal_for(ep, point(0, 0)), point(3, 0)));
+  CHECK(ep.waypoint == 1);
+  // Held while not within reach.
+  CHECK(same(planner.goal_for(ep, point(0.5f, 0)), point(3, 0)));
+  // Within reach of node 1 (1.5 < 2): on to node 2.
+  CHECK(same(planner.goal_for(ep, point(1.5f, 0)), point(6, 0)));
+  CHECK(ep.waypoint == 2);
+  // Pushed back to node 0's side: node 2 is still ahead, held.
+  CHECK(same(planner.goal_for(ep, point(0.2f, 0)), point(6, 0)));
+  // Overshot: at node 5 the state is closer to the goal than the waypoint, so it replans.
+  const Index replans = ep.replans;
+  CHECK(same(planner.goal_for(ep, point(15, 0)), point(18, 0)));
+  CHECK(ep.replans == replans + 1);
+  // One hop from the goal's node, and within reach of the goal: the goal itself.
+  CHECK(same(planner.goal_for(ep, point(24, 0)), point(27, 0)));
+  CHECK(ep.waypoint == -1);
+  CHECK(same(planner.goal_for(ep, point(26, 0)), point(27, 0)));
+}
+
+TEST_CASE("GraphPlanner: a goal the graph cannot reach is handed to the policy",
+          "[graph][planner]") {
+  // Two chains with no link between them.
+  const auto g = memory({point(0, 0), point(3, 0), point(6, 0), point(0, 10), point(3, 10)},
+                        {{0, 1}, {1, 2}, {3, 4}});
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model);
+  auto ep = planner.start(point(3, 10));
+  CHECK(ep.goal_node == 4);
+  CHECK(same(planner.goal_for(ep, point(6, 0)), point(3, 10)));
+  CHECK(ep.waypoint == -1);
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.nearest_candidates = -1}),
+                    Catch::Matchers::Contains("nearest_candidates"));
+}
+
+TEST_CASE("GraphPlanner: the batch and single forms agree; new states find the builder's nodes",
+          "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model);
+  gofresh::Rng rng(4);
+  const Index n = 64;
+  Matrix<float> obs(2, n);
+  std::vector<gofresh::PlannerEpisode> batch, single;
+  for (Index k = 0; k < n; ++k) {
+    obs.col(k) = point(gofresh::uniform(rng, 0.f, 27.f), gofresh::uniform(rng, -1.f, 1.f));
+    const auto goal = point(gofresh::uniform(rng, 0.f, 27.f), 0);
+    batch.push_back(planner.start(goal));
+    single.push_back(planner.start(goal));
+  }
+  for (int step = 0; step < 3; ++step) {
+    const Matrix<float> goals = planner.goals_for(batch, obs);
+    for (Index k = 0; k < n; ++k) {
+      const Vector<float> one = planner.goal_for(single[static_cast<std::size_t>(k)], obs.col(k));
+      REQUIRE(same(goals.col(k), one));
+      REQUIRE(batch[static_cast<std::size_t>(k)].waypoint ==
+              single[static_cast<std::size_t>(k)].waypoint);
+    }
+    obs.row(0).array() += 1.0f;
+  }
+  // NN_out / NN_in of new states are the builder's, for any number of candidates.
+  const gofresh::test::DriftModel drift{.radius = 1.0f, .drift = 0.7f};
+  const Matrix<float> nodes = g.node_embeddings();
+  for (const Index k : {Index{0}, Index{1}, Index{2}, Index{3}}) {
+    const gofresh::GraphPlanner p(g, drift, {.nearest_candidates = k});
+    const auto nn = gofresh::nearest_nodes(drift, obs, nodes, true, k);
+    gofresh::RowVector<float> scratch;
+    for (Index s = 0; s < n; ++s) {
+      REQUIRE(p.node_of(obs.col(s), gofresh::Direction::kOut, scratch) ==
+              nn.out[static_cast<std::size_t>(s)]);
+      REQUIRE(p.node_of(obs.col(s), gofresh::Direction::kIn, scratch) ==
+              nn.in[static_cast<std::size_t>(s)]);
+    }
+  }
+}
+
+TEST_CASE("GraphPlanner: around a wall, the planner reaches goals the direct policy cannot",
+          "[graph][planner]") {
+  // A wall on x = 5 for y < 5. The policy steps straight toward its goal, at most 1 unit, and
+  // stays put when the step would cross the wall. The memory goes around the wall's end.
+  auto blocked = [](const Vector<float>& a, const Vector<float>& b) {
+    if ((a(0) - 5) * (b(0) - 5) > 0) return false;  // same side
+    const float t = (5 - a(0)) / (b(0) - a(0));
+    return a(1) + t * (b(1) - a(1)) < 5;
+  };
+  auto policy = [](const Matrix<float>& obs, const Matrix<float>& goal) {
+    Matrix<float> d = goal - obs;
+    for (Index k = 0; k < d.cols(); ++k)
+      if (d.col(k).norm() > 1) d.col(k).normalize();
+    return d;  // the displacement
+  };
+  const auto g = memory({point(0, 0), point(0, 3), point(0, 6), point(2.5f, 8), point(5, 8),
+                         point(7.5f, 8), point(10, 6), point(10, 3), point(10, 0)},
+                        {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6}, {6, 7}, {7, 8}});
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model);
+  auto run = [&](bool plan) {
+    Vector<float> s = point(0, 0);
+    const Vector<float> goal = point(10, 0);
+    auto ep = planner.start(goal);
+    for (int t = 0; t < 40; ++t) {
+      const Vector<float> target = plan ? planner.goal_for(ep, s) : goal;
+      const Vector<float> next = s + Vector<float>(policy(s, target));
+      if (!blocked(s, next)) s = next;
+    }
+    return (s - goal).norm();
+  };
+  CHECK(run(false) > 4.0f);  // stuck against the wall
+  CHECK(run(true) < 0.5f);
+}
