@@ -101,6 +101,13 @@ if(GOFRESH_BUILD_TESTS)
     --out ${_work}/bad_goals)
   gofresh_expect_error(example_umaze_compare_missing "error: .*missing.json"
     $<TARGET_FILE:umaze> compare ${_work}/missing.json)
+  gofresh_expect_error(example_umaze_bad_threads "thread count must be in \\[1, 1024\\], got 100000"
+    $<TARGET_FILE:umaze> --preset tiny --threads 100000 --out ${_work}/bad_threads)
+  gofresh_expect_error(example_umaze_bad_seed "the seed must be an integer"
+    $<TARGET_FILE:umaze> --preset tiny --seed -1 --out ${_work}/bad_seed)
+  add_test(NAME example_umaze_swapped_rnet COMMAND ${CMAKE_COMMAND}
+    -DPROGRAM=$<TARGET_FILE:umaze> -DWORK=${_work}/swapped
+    -P ${PROJECT_SOURCE_DIR}/tests/support/swapped_artifact.cmake)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
 endif()

@@ -21,6 +21,7 @@
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "cli.hpp"
@@ -36,14 +37,30 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+/// Whether the artifact at `path` was written for `key` (its label); a damaged or foreign
+/// file is reported and treated as missing.
+inline bool made_for(const std::string& program, const fs::path& path, const json& key,
+                     const std::function<std::string(const fs::path&)>& label) {
+  if (!fs::exists(path)) return false;
+  try {
+    if (label(path) == key.dump()) return true;
+    std::fprintf(stderr, "%s: %s was made from other inputs; making it again\n", program.c_str(),
+                 path.c_str());
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "%s: %s; making it again\n", program.c_str(), e.what());
+  }
+  return false;
+}
+
 /// A trained (or reloaded) RNet and the key of what it was made from.
 struct RNetStage {
   SiameseRNet<float> rnet;
   json key;
 };
 
-/// Trains the RNet on `data`, or reloads DIR/rnet<suffix>.bin when DIR/rnet<suffix>.json
-/// records the same inputs. Writes results["rnet"] (per-epoch losses and accuracy).
+/// Trains the RNet on `data`, or reloads DIR/rnet<suffix>.bin when it was made from the same
+/// inputs (the key it carries as its label). Writes results["rnet"] (per-epoch losses and
+/// accuracy, also kept in DIR/rnet<suffix>.json).
 inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
                                 const EpisodeDataset& data, const json& data_key,
                                 std::uint64_t seed, const RNetConfig& model,
@@ -53,18 +70,16 @@ inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
   trainer.seed = seed;
   RNetStage stage;
   stage.key = {{"data", data_key},
-               {"seed", seed},
-               {"tau_reach", sampler_config.tau_reach},
-               {"epochs", trainer.epochs},
-               {"train_pairs", trainer.train_pairs},
-               {"lr", trainer.lr}};
-  if (sampler_config.symmetric) stage.key["symmetric"] = true;
+               {"model", config_json(model)},
+               {"sampler", config_json(sampler_config)},
+               {"trainer", config_json(trainer)}};
   const fs::path path = out / ("rnet" + suffix + ".bin");
   const fs::path meta = out / ("rnet" + suffix + ".json");
   json info;
-  if (fs::exists(path) && fs::exists(meta) &&
-      (info = json::parse(read_file(meta)), info["key"] == stage.key)) {
+  if (made_for(program, path, stage.key, rnet_label)) {
     stage.rnet = load_rnet<float>(path);
+    if (fs::exists(meta)) info = read_json(meta);
+    if (info.value("key", json()) != stage.key) info = json::object();
     info["cached"] = true;
     std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
   } else {
@@ -83,7 +98,7 @@ inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
           program.c_str(), static_cast<long long>(m.epoch + 1),
           static_cast<long long>(trainer.epochs), m.train_loss, m.val_loss, m.val_accuracy);
     });
-    save_rnet(path, stage.rnet);
+    save_rnet(path, stage.rnet, stage.key.dump());
     info = {{"key", stage.key}, {"epochs", epochs}, {"seconds", seconds_since(start)}};
     write_json(meta, info);
     info["cached"] = false;
@@ -116,9 +131,9 @@ inline void print_graph_quality(const std::string& program, const json& q,
                q["far_distance"].get<double>(), extra.c_str());
 }
 
-/// Builds the graph memory, or reloads DIR/graph<suffix>.bin when DIR/graph<suffix>.json
-/// records the same inputs; exports DIR/graph<suffix>.npz. Writes results["graph"] (sizes
-/// and stage timings).
+/// Builds the graph memory, or reloads DIR/graph<suffix>.bin when it was made from the same
+/// inputs (its label); exports DIR/graph<suffix>.npz. Writes results["graph"] (sizes, stage
+/// timings and, with `quality`, how well it follows the environment).
 inline ReachabilityGraph run_graph_stage(
     const std::string& program, const fs::path& out, const FoldedRNet<float>& folded,
     const EpisodeDataset& data, GraphBuilderConfig config, const json& rnet_key, std::uint64_t seed,
@@ -127,18 +142,12 @@ inline ReachabilityGraph run_graph_stage(
     json& results) {
   const auto start = std::chrono::steady_clock::now();
   config.seed = seed;
-  const json key = {{"rnet", rnet_key},
-                    {"capacity", config.capacity},
-                    {"node_ratio", config.node_ratio},
-                    {"edge_ratio", config.edge_ratio},
-                    {"directed", config.directed},
-                    {"nearest_candidates", config.nearest_candidates},
-                    {"trajectory_consistent", config.trajectory_consistent}};
+  const json key = {{"rnet", rnet_key}, {"builder", config_json(config)}};
   const fs::path path = out / ("graph" + suffix + ".bin");
   const fs::path meta = out / ("graph" + suffix + ".json");
   ReachabilityGraph graph;
   bool cached = false;
-  if (fs::exists(path) && fs::exists(meta) && json::parse(read_file(meta))["key"] == key) {
+  if (made_for(program, path, key, graph_label)) {
     graph = load_graph(path);
     cached = true;
     std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
@@ -146,7 +155,7 @@ inline ReachabilityGraph run_graph_stage(
     graph = build_graph(folded, data, config, [&](const std::string& line) {
       std::fprintf(stderr, "%s: graph: %s\n", program.c_str(), line.c_str());
     });
-    save_graph(path, graph);
+    save_graph(path, graph, key.dump());
     write_json(meta, {{"key", key}});
   }
   export_graph_npz(out / ("graph" + suffix + ".npz"), graph);
@@ -187,6 +196,9 @@ struct Preset {
   OfflineTrainerConfig trainer;
   Index buffer_capacity;
   Index eval_episodes;
+  /// SAC's learning rate (critic and policy) for every method, when the budget calls for
+  /// another than the reference's.
+  std::optional<double> sac_lr = std::nullopt;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -221,6 +233,7 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
     s.sac = h.baseline_sac;
     s.hindsight = h.baseline;
   }
+  if (p.sac_lr) s.sac.lr = *p.sac_lr;
   return s;
 }
 
@@ -231,6 +244,8 @@ struct PipelineOptions {
   std::string data_dir;
   std::string eval_goals;
   std::optional<Index> episodes, length, rnet_epochs, policy_epochs, nearest_candidates;
+  std::optional<Index> batch_size, updates_per_epoch;
+  std::optional<double> sac_lr;
   std::optional<bool> trajectory_consistent;
   std::uint64_t seed = 0;
   int threads = num_threads();
@@ -255,6 +270,13 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
       ->check(CLI::PositiveNumber);
   app.add_option("--epochs", o.policy_epochs, "override the preset's policy epochs")
       ->check(CLI::PositiveNumber);
+  app.add_option("--updates-per-epoch", o.updates_per_epoch,
+                 "override the preset's SAC updates per epoch")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--batch-size", o.batch_size, "override the preset's SAC batch size")
+      ->check(CLI::Range(Index{2}, Index{1} << 20));
+  app.add_option("--sac-lr", o.sac_lr, "override SAC's learning rate (critic and policy)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--nearest-candidates", o.nearest_candidates,
                  cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
                      kDefaultNearestCandidates, "; 0: all nodes, the paper's rule)"))
@@ -263,7 +285,7 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "graph: move nearest nodes that disagree with their trajectories (default "
                  "true; false: the paper's rule)");
   app.add_option("--eval-goals", o.eval_goals, goals_help);
-  app.add_option("--seed", o.seed, "random seed");
+  app.add_option("--seed", o.seed, "random seed")->check(check_seed, "seed");
   app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
   app.add_option("--out", o.out, "output directory");
   app.add_option("--planner", o.planner,
@@ -335,8 +357,15 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.length) p.length = *o.length;
   if (o.rnet_epochs) p.rnet.epochs = *o.rnet_epochs;
   if (o.policy_epochs) p.trainer.epochs = *o.policy_epochs;
+  if (o.updates_per_epoch) p.trainer.updates_per_epoch = *o.updates_per_epoch;
+  if (o.batch_size) p.trainer.batch_size = *o.batch_size;
+  if (o.sac_lr) p.sac_lr = *o.sac_lr;
+  check_utf8("--out", o.out);
+  check_utf8("--data", o.data_dir);
+  check_utf8("--eval-goals", o.eval_goals);
   const fs::path out = o.out;
   fs::create_directories(out);
+  remove_stale_temporaries(out);
   json results;
   results["config"] = {{"preset", o.preset}, {"method", o.method},
                        {"seed", o.seed},     {"threads", o.threads},
@@ -352,8 +381,24 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                                 : o.eval_only ? method_dir / ("eval-" + o.planner + ".json")
                                               : method_dir / "results.json";
   const bool plan = o.planner == "graph";
+  // One run at a time writes a directory of results (the shared RNet and graph files are
+  // written atomically and carry their keys, so runs of other methods may share OUT).
+  const fs::path lock_dir = o.stop_after == "policy" ? method_dir : out;
+  fs::create_directories(lock_dir);
+  remove_stale_temporaries(lock_dir);
+  const DirectoryLock lock(lock_dir);
   auto finish = [&] {
     fs::create_directories(results_path.parent_path());
+    if (fs::exists(results_path)) {
+      json previous;
+      try {
+        previous = read_json(results_path);
+      } catch (const IoError&) {
+      }
+      if (previous.is_object() && previous.value("config", json()) != results["config"])
+        std::fprintf(stderr, "%s: warning: replacing %s, the results of other settings\n",
+                     spec.program.c_str(), results_path.c_str());
+    }
     write_json(results_path, results);
     std::fprintf(stderr, "%s: wrote %s\n", spec.program.c_str(), results_path.c_str());
     if (o.stop_after == "policy") {
@@ -373,6 +418,13 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     throw IoError(cat(o.data_dir, ": observations have ", data.obs_dim(),
                       " dimensions and actions ", data.act_dim(), ", the environment has ",
                       env.obs_dim(), " and ", env.act_dim()));
+  if (const double largest =
+          data.empty() ? 0.0 : static_cast<double>(data.observations().cwiseAbs().maxCoeff());
+      largest > 1e6)
+    std::fprintf(stderr,
+                 "%s: warning: observations reach %.3g in magnitude; float networks train "
+                 "poorly on such values (rescale the data)\n",
+                 spec.program.c_str(), largest);
   results["dataset"] = {{"episodes", data.num_episodes()},
                         {"transitions", data.num_transitions()},
                         {"seconds", seconds_since(start)}};
@@ -385,9 +437,10 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     settings.oracle_distance = [&](Index s, Index g) { return spec.oracle_distance(data, s, g); };
   json run_config = results["config"];
   run_config.erase("threads");  // results do not depend on it
-  const json policy_key = {{"config", run_config},
-                           {"settings", settings_json(settings)},
-                           {"eval_goals_count", env.num_goals()}};
+  json policy_key = {{"config", run_config},
+                     {"settings", settings_json(settings)},
+                     {"eval_goals_count", env.num_goals()}};
+  if (!o.data_dir.empty()) policy_key["data_content"] = cat(std::hex, data.content_digest());
   PolicyRun run{.dir = method_dir,
                 .method = method,
                 .settings = settings,
@@ -406,7 +459,11 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   // Stage 2: the RNet (the undirected ablation trains a symmetric one; the planner of the
   // other methods uses GO-FRESH's).
   const bool directed = method != Method::kUndirected;
-  json data_key = o.data_dir.empty() ? json(run_config) : json(o.data_dir);
+  // Generated data is its configuration; loaded data its content (new files at the same path
+  // are new data).
+  json data_key = o.data_dir.empty() ? json(run_config)
+                                     : json{{"path", o.data_dir},
+                                            {"content", cat(std::hex, data.content_digest())}};
   if (data_key.is_object())
     for (const char* k : {"method", "eval_goals", "nearest_candidates", "trajectory_consistent"})
       data_key.erase(k);

@@ -71,22 +71,9 @@ struct PolicySettings {
 };
 
 inline json settings_json(const PolicySettings& s) {
-  return {{"epochs", s.trainer.epochs},
-          {"updates_per_epoch", s.trainer.updates_per_epoch},
-          {"batch_size", s.trainer.batch_size},
-          {"eval_interval", s.trainer.eval_interval},
-          {"buffer_capacity", s.buffer_capacity},
-          {"eval_episodes", s.eval.episodes},
-          {"gamma", s.sac.gamma},
-          {"alpha", s.sac.alpha},
-          {"lr", s.sac.lr},
-          {"tau", s.sac.tau},
-          {"gofresh_reward_scale", s.gofresh.reward_scale},
-          {"gofresh_rnet_weight", s.gofresh.rnet_weight},
-          {"gofresh_subgoals", s.gofresh.subgoals},
-          {"gofresh_edges", s.gofresh.edges},
-          {"gofresh_reward", static_cast<int>(s.gofresh.reward)},
-          {"hindsight_reward_scale", s.hindsight.reward_scale},
+  return {{"trainer", config_json(s.trainer)}, {"buffer_capacity", s.buffer_capacity},
+          {"eval_episodes", s.eval.episodes},  {"sac", config_json(s.sac)},
+          {"gofresh", config_json(s.gofresh)}, {"hindsight", config_json(s.hindsight)},
           {"oracle_scale", s.oracle_scale}};
 }
 
@@ -222,11 +209,19 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   std::vector<std::string> metric_lines;
   with_relabeler(method, data, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
     OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
+    // The checkpoint carries its key and the evaluations so far as its label, so a
+    // checkpoint of another run (or a half-finished pair of files) is never resumed.
     const fs::path checkpoint = dir / "checkpoint.bin";
     const fs::path checkpoint_meta = dir / "checkpoint.json";
-    if (fs::exists(checkpoint) && fs::exists(checkpoint_meta)) {
-      const json meta = json::parse(read_file(checkpoint_meta));
-      if (meta["key"] == key) {
+    if (fs::exists(checkpoint)) {
+      json meta;
+      try {
+        meta = json::parse(trainer.label(checkpoint));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s: not resuming from %s (%s)\n", program.c_str(),
+                     method_name(method).c_str(), checkpoint.c_str(), e.what());
+      }
+      if (meta.is_object() && meta.value("key", json()) == key) {
         trainer.load(checkpoint);
         history = meta["eval_history"];
         std::istringstream lines(
@@ -311,8 +306,9 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
       for (const auto& l : metric_lines) all += l + "\n";
       write_file_atomic(dir / "metrics.jsonl", all);
       if (r.eval || trainer.done()) {
-        trainer.save(checkpoint);
-        write_json(checkpoint_meta, {{"key", key}, {"eval_history", history}});
+        const json meta = {{"key", key}, {"eval_history", history}};
+        trainer.save(checkpoint, meta.dump());
+        write_json(checkpoint_meta, meta);  // for people; the label is what counts
       }
     }
     if (!out.contains("eval") && !history.empty()) out["eval"] = history.back();

@@ -22,7 +22,8 @@ gofresh_add_test(core_test
   core/random_test.cpp
   core/archive_test.cpp
   core/parallel_test.cpp
-  core/floating_point_test.cpp)
+  core/floating_point_test.cpp
+  core/fields_test.cpp)
 
 gofresh_add_test(nn_test
   nn/linear_test.cpp

@@ -1,10 +1,15 @@
 /// @file
 /// The gofresh binary file container: versioned, checksummed, written atomically.
 ///
-/// Layout (little-endian):
+/// Layout (little-endian), container version 2:
 ///
 ///     magic "GOFRESH\x1a" (8 bytes) | u32 container version | u32 kind length | kind bytes
-///     | u32 payload version | u64 payload size | u32 CRC-32 of payload | payload
+///     | u32 payload version | u32 label length | label bytes | u64 payload size
+///     | u32 CRC-32 of label and payload | payload
+///
+/// The label is the writer's own text (a program stores the key of what the file was made
+/// from there, so that a file swapped in from another run is recognised; it is empty by
+/// default). Version 1 files, without a label, are read as having an empty one.
 ///
 /// Writers build the payload in memory with ByteWriter, then write_archive() writes it to a
 /// temporary file in the same folder, flushes it to disk and renames it over the target, so a
@@ -17,6 +22,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -28,10 +34,16 @@
 #include "gofresh/core/types.hpp"
 
 #if defined(__unix__) || defined(__APPLE__)
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 #endif
 
 namespace gofresh {
+
+/// The longest archive label (see write_archive).
+inline constexpr std::size_t kMaxArchiveLabel = std::size_t{1} << 24;
 
 namespace detail {
 
@@ -53,7 +65,7 @@ template <>
 inline constexpr std::uint8_t kScalarCode<std::uint8_t> = 7;
 
 inline constexpr char kArchiveMagic[8] = {'G', 'O', 'F', 'R', 'E', 'S', 'H', '\x1a'};
-inline constexpr std::uint32_t kContainerVersion = 1;
+inline constexpr std::uint32_t kContainerVersion = 2;
 
 }  // namespace detail
 
@@ -227,38 +239,82 @@ inline void write_file_atomic(const std::filesystem::path& path, std::string_vie
 /// Reads a whole file into memory.
 /// @throws IoError naming the path if it cannot be read.
 [[nodiscard]] inline std::string read_file(const std::filesystem::path& path) {
+  // Regular files only: a directory reads as a 2^63-byte file and a FIFO blocks forever.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw IoError(cat(path.string(), ": cannot open for reading (no such file)"));
+  if (!std::filesystem::is_regular_file(status))
+    throw IoError(cat(path.string(), ": not a regular file"));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(cat(path.string(), ": cannot open for reading"));
   in.seekg(0, std::ios::end);
   const auto size = in.tellg();
   if (size < 0) throw IoError(cat(path.string(), ": cannot determine file size"));
-  std::string bytes(static_cast<std::size_t>(size), '\0');
+  std::string bytes;
+  try {
+    bytes.resize(static_cast<std::size_t>(size));
+  } catch (const std::bad_alloc&) {
+    throw IoError(
+        cat(path.string(), ": out of memory for its ", static_cast<long long>(size), " bytes"));
+  }
   in.seekg(0);
   in.read(bytes.data(), size);
   if (!in) throw IoError(cat(path.string(), ": read failed"));
   return bytes;
 }
 
+/// Removes the temporary files `NAME.tmp-PID` that write_file_atomic left in `dir` when its
+/// process died mid-write (PID no longer running); returns how many. Files of live processes
+/// stay. Only where process ids can be checked (POSIX); elsewhere nothing is removed.
+inline Index remove_stale_temporaries(const std::filesystem::path& dir) {
+  Index removed = 0;
+#if defined(__unix__) || defined(__APPLE__)
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto at = name.rfind(".tmp-");
+    if (at == std::string::npos || !entry.is_regular_file(ec)) continue;
+    const std::string pid = name.substr(at + 5);
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9)
+      continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;
+    if (std::filesystem::remove(entry.path(), ec)) ++removed;
+  }
+#else
+  (void)dir;
+#endif
+  return removed;
+}
+
 /// Writes a payload of the given kind and version as a gofresh archive (see the file comment).
+/// @throws std::invalid_argument for a label over kMaxArchiveLabel bytes.
 inline void write_archive(const std::filesystem::path& path, std::string_view kind,
-                          std::uint32_t version, const ByteWriter& payload) {
+                          std::uint32_t version, const ByteWriter& payload,
+                          std::string_view label = {}) {
+  GOFRESH_EXPECTS(label.size() <= kMaxArchiveLabel,
+                  cat("write_archive: a label of ", label.size(), " bytes is over the ",
+                      kMaxArchiveLabel, " allowed"));
   ByteWriter file;
   file.write_array(detail::kArchiveMagic, sizeof detail::kArchiveMagic);
   file.write<std::uint32_t>(detail::kContainerVersion);
   file.write<std::uint32_t>(static_cast<std::uint32_t>(kind.size()));
   file.write_array(kind.data(), kind.size());
   file.write<std::uint32_t>(version);
+  file.write<std::uint32_t>(static_cast<std::uint32_t>(label.size()));
+  file.write_array(label.data(), label.size());
   file.write<std::uint64_t>(payload.bytes().size());
-  file.write<std::uint32_t>(crc32(payload.bytes()));
+  file.write<std::uint32_t>(crc32(payload.bytes(), crc32(label)));
   std::string bytes = file.bytes();
   bytes += payload.bytes();
   write_file_atomic(path, bytes);
 }
 
-/// Payload of an archive and the version it was written with.
+/// Payload of an archive, the version it was written with and its label.
 struct Archive {
   std::uint32_t version;
   ByteReader payload;
+  std::string label;
 };
 
 /// Opens and verifies an archive of the expected kind with a version in [1, max_version].
@@ -273,9 +329,9 @@ struct Archive {
   if (std::memcmp(magic, detail::kArchiveMagic, sizeof magic) != 0)
     header.fail("magic", "not a gofresh file");
   const auto container = header.read<std::uint32_t>("container version");
-  if (container != detail::kContainerVersion)
+  if (container < 1 || container > detail::kContainerVersion)
     header.fail("container version",
-                cat(container, ", this build reads ", detail::kContainerVersion));
+                cat(container, ", this build reads 1..", detail::kContainerVersion));
   const auto kind_size = header.read<std::uint32_t>("kind");
   if (kind_size > 256) header.fail("kind", cat("length ", kind_size, " is implausible"));
   std::string kind(kind_size, '\0');
@@ -285,6 +341,14 @@ struct Archive {
   const auto version = header.read<std::uint32_t>("version");
   if (version == 0 || version > max_version)
     header.fail("version", cat(version, ", this build reads 1..", max_version));
+  std::string label;
+  if (container >= 2) {
+    const auto label_size = header.read<std::uint32_t>("label");
+    if (label_size > kMaxArchiveLabel)
+      header.fail("label", cat("length ", label_size, " is implausible"));
+    label.resize(label_size);
+    header.read_array(label.data(), label_size, "label");
+  }
   const auto size = header.read<std::uint64_t>("payload size");
   const auto crc = header.read<std::uint32_t>("checksum");
   if (size != header.remaining())
@@ -292,8 +356,18 @@ struct Archive {
                 cat("header says ", size, " bytes, file holds ", header.remaining()));
   std::string payload(static_cast<std::size_t>(size), '\0');
   header.read_array(payload.data(), payload.size(), "payload");
-  if (crc32(payload) != crc) header.fail("checksum", "payload is corrupted (CRC-32 mismatch)");
-  return Archive{version, ByteReader(path.string(), std::move(payload))};
+  if (crc32(payload, crc32(label)) != crc)
+    header.fail("checksum", "payload is corrupted (CRC-32 mismatch)");
+  return Archive{version, ByteReader(path.string(), std::move(payload)), std::move(label)};
+}
+
+/// The label of an archive (see write_archive) after checking the whole file as read_archive
+/// does; empty for files written without one.
+/// @throws IoError as read_archive does.
+[[nodiscard]] inline std::string archive_label(const std::filesystem::path& path,
+                                               std::string_view expected_kind,
+                                               std::uint32_t max_version) {
+  return read_archive(path, expected_kind, max_version).label;
 }
 
 }  // namespace gofresh

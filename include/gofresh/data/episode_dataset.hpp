@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "gofresh/core/checksum.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/types.hpp"
 
@@ -237,6 +239,26 @@ class EpisodeDataset {
     GOFRESH_EXPECTS(dims >= 1 && dims <= obs_dim(),
                     cat("observation_prefix: dims must be in [1, ", obs_dim(), "], got ", dims));
     return obs_.topLeftCorner(dims, num_states());
+  }
+
+  /// A digest of the dataset's content (sizes, episode boundaries, observations, actions and
+  /// simulator states, by CRC-32 in two halves): equal datasets have equal digests, and a
+  /// changed value anywhere changes it with near certainty. For cache keys of loaded data.
+  [[nodiscard]] std::uint64_t content_digest() const {
+    auto bytes = [](const auto& block) {
+      // Storage is column-major and leftCols keeps the columns contiguous.
+      return std::string_view(reinterpret_cast<const char*>(block.data()),
+                              static_cast<std::size_t>(block.size()) * sizeof(float));
+    };
+    const std::string_view bounds(reinterpret_cast<const char*>(state_begin_.data()),
+                                  state_begin_.size() * sizeof(Index));
+    std::uint32_t a = crc32(bounds);
+    for (const Index d : {obs_dim(), act_dim(), sim_dim()})
+      a = crc32(std::string_view(reinterpret_cast<const char*>(&d), sizeof d), a);
+    a = crc32(bytes(observations()), a);
+    std::uint32_t b = crc32(bytes(actions()), a ^ 0x9e3779b9U);
+    b = crc32(bytes(sim_states()), b);
+    return (static_cast<std::uint64_t>(a) << 32) | b;
   }
 
   /// One transition as views: (obs[t], act[t], obs[t + 1]).

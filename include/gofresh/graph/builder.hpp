@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/episode_dataset.hpp"
@@ -74,6 +75,20 @@ struct GraphBuilderConfig {
         cat("GraphBuilderConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const GraphBuilderConfig& c, F&& f) {
+  f("capacity", c.capacity);
+  f("overflow", c.overflow);
+  f("node_ratio", c.node_ratio);
+  f("edge_ratio", c.edge_ratio);
+  f("threshold", c.threshold);
+  f("directed", c.directed);
+  f("nearest_candidates", c.nearest_candidates);
+  f("trajectory_consistent", c.trajectory_consistent);
+  f("seed", c.seed);
+}
 
 namespace detail {
 

@@ -99,8 +99,10 @@ inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
 inline constexpr std::uint32_t kReachabilityGraphVersion = 2;
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
-/// versioned, checksummed file, written atomically.
-inline void save_graph(const std::filesystem::path& path, const ReachabilityGraph& g) {
+/// versioned, checksummed file, written atomically, with the caller's `label` (see
+/// write_archive; graph_label reads it back).
+inline void save_graph(const std::filesystem::path& path, const ReachabilityGraph& g,
+                       std::string_view label = {}) {
   ByteWriter out;
   out.write<std::uint8_t>(g.directed ? 1 : 0);
   const Vertex n = g.num_nodes();
@@ -128,7 +130,13 @@ inline void save_graph(const std::filesystem::path& path, const ReachabilityGrap
   for (const double v : {s.seconds_embed, s.seconds_nodes, s.seconds_nearest, s.seconds_edges,
                          s.seconds_connect, s.seconds_paths})
     out.write(v);
-  write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out);
+  write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out, label);
+}
+
+/// The label a graph file was saved with.
+/// @throws IoError for a damaged or foreign file.
+[[nodiscard]] inline std::string graph_label(const std::filesystem::path& path) {
+  return archive_label(path, kReachabilityGraphKind, kReachabilityGraphVersion);
 }
 
 /// Loads a graph written by save_graph, checking every size and index.

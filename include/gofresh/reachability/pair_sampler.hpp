@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/episode_dataset.hpp"
@@ -21,6 +22,16 @@ struct PairSamplerConfig {
   bool symmetric = false;      ///< undirected ablation: the window extends tau_reach backward
   double valid_ratio = 0.05;   ///< the last int(E * valid_ratio) episodes are for validation
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const PairSamplerConfig& c, F&& f) {
+  f("tau_reach", c.tau_reach);
+  f("neg_ratio", c.neg_ratio);
+  f("in_traj_ratio", c.in_traj_ratio);
+  f("symmetric", c.symmetric);
+  f("valid_ratio", c.valid_ratio);
+}
 
 /// Which episodes a pair is drawn from.
 enum class Split { kTrain, kValidation };

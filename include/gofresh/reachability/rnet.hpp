@@ -9,6 +9,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
@@ -50,6 +51,17 @@ struct RNetConfig {
 
   friend bool operator==(const RNetConfig&, const RNetConfig&) = default;
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const RNetConfig& c, F&& f) {
+  f("obs_dim", c.obs_dim);
+  f("dims_to_keep", c.dims_to_keep);
+  f("feat_size", c.feat_size);
+  f("hidden_size", c.hidden_size);
+  f("n_layers", c.n_layers);
+  f("comp_n_layers", c.comp_n_layers);
+}
 
 template <Scalar S>
 class FoldedRNet;
@@ -351,16 +363,24 @@ class FoldedRNet {
 inline constexpr std::string_view kRNetKind = "gofresh.rnet";
 
 /// Saves an RNet (configuration, parameters, running statistics) to `path`: versioned,
-/// checksummed and atomic.
+/// checksummed and atomic, with the caller's `label` (see write_archive; archive_label reads
+/// it back).
 template <Scalar S>
-void save_rnet(const std::filesystem::path& path, SiameseRNet<S>& net) {
+void save_rnet(const std::filesystem::path& path, SiameseRNet<S>& net,
+               std::string_view label = {}) {
   ByteWriter out;
   const RNetConfig& c = net.config();
   for (const Index v :
        {c.obs_dim, c.dims_to_keep, c.feat_size, c.hidden_size, c.n_layers, c.comp_n_layers})
     out.write<std::int64_t>(v);
   nn::write_module(out, net);
-  write_archive(path, kRNetKind, 1, out);
+  write_archive(path, kRNetKind, 1, out, label);
+}
+
+/// The label an RNet file was saved with.
+/// @throws IoError for a damaged or foreign file.
+[[nodiscard]] inline std::string rnet_label(const std::filesystem::path& path) {
+  return archive_label(path, kRNetKind, 1);
 }
 
 /// Loads an RNet saved by save_rnet (in evaluation mode).

@@ -5,9 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/episode_dataset.hpp"
@@ -47,6 +49,19 @@ struct RNetTrainerConfig {
                     cat("RNetTrainerConfig: val_pairs must be >= 0, got ", val_pairs));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const RNetTrainerConfig& c, F&& f) {
+  f("lr", c.lr);
+  f("weight_decay", c.weight_decay);
+  f("batch_size", c.batch_size);
+  f("epochs", c.epochs);
+  f("train_pairs", c.train_pairs);
+  f("val_pairs", c.val_pairs);
+  f("seed", c.seed);
+  f("flush_denormals", c.flush_denormals);
+}
 
 /// Metrics of one training epoch.
 struct RNetEpoch {
@@ -96,6 +111,8 @@ double bce_with_logits(const RowVector<S>& logits, const RowVector<S>& labels, R
 /// Adam steps on BCE-with-logits over batches of `batch_size`, then measures validation loss
 /// and accuracy in evaluation mode on `val_pairs` fresh validation pairs (skipped when the
 /// sampler has no validation episodes). The network is left in evaluation mode.
+/// @throws std::runtime_error when the loss stops being finite (data a float network cannot
+/// train on); the network is then unusable.
 /// `on_epoch` (optional) sees each epoch's metrics as they come.
 template <Scalar S>
 std::vector<RNetEpoch> train_rnet(SiameseRNet<S>& net, const EpisodeDataset& data,
@@ -125,7 +142,13 @@ std::vector<RNetEpoch> train_rnet(SiameseRNet<S>& net, const EpisodeDataset& dat
       detail::gather_pairs(data, pairs, b * config.batch_size, config.batch_size, from, to, labels);
       adam.zero_grad();
       const RowVector<S>& logits = net.forward(from, to);
-      loss_sum += detail::bce_with_logits(logits, labels, &grad);
+      const double loss = detail::bce_with_logits(logits, labels, &grad);
+      if (!std::isfinite(loss))
+        throw std::runtime_error(cat("train_rnet: the loss became ", loss, " at epoch ", epoch,
+                                     ", batch ", b, " (observations as large as ",
+                                     data.observations().cwiseAbs().maxCoeff(),
+                                     " overflow a float network; rescale the data)"));
+      loss_sum += loss;
       net.backward(grad);
       adam.step();
     }

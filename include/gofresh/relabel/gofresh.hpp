@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
 #include "gofresh/reachability/concepts.hpp"
@@ -31,6 +32,17 @@ struct GoFreshConfig {
   bool subgoals = true;       ///< sub-goal augmentation
   bool edges = true;          ///< edge augmentation
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const GoFreshConfig& c, F&& f) {
+  f("reward", c.reward);
+  f("reward_scale", c.reward_scale);
+  f("rnet_weight", c.rnet_weight);
+  f("temperature", c.temperature);
+  f("subgoals", c.subgoals);
+  f("edges", c.edges);
+}
 
 /// GO-FRESH relabeler over a dataset, its graph memory, the dataset's embeddings and the
 /// reachability model that made them.

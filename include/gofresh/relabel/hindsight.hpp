@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/relabel/concepts.hpp"
 
 namespace gofresh {
@@ -30,6 +31,12 @@ struct NoGoalChaining {};
 struct HindsightConfig {
   double reward_scale = 1.0;  ///< scales the hindsight reward 1 (maze 1, walker 10)
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const HindsightConfig& c, F&& f) {
+  f("reward_scale", c.reward_scale);
+}
 
 /// Hindsight relabeling with a negative-action policy `Negatives` and a goal-chaining policy
 /// `Chaining` composed at compile time.

@@ -11,6 +11,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/replay_buffer.hpp"
 #include "gofresh/relabel/concepts.hpp"
@@ -39,6 +40,16 @@ struct OfflineTrainerConfig {
                     cat("OfflineTrainerConfig: eval_interval must be >= 0, got ", eval_interval));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const OfflineTrainerConfig& c, F&& f) {
+  f("epochs", c.epochs);
+  f("updates_per_epoch", c.updates_per_epoch);
+  f("batch_size", c.batch_size);
+  f("eval_interval", c.eval_interval);
+  f("seed", c.seed);
+}
 
 /// What one epoch did.
 struct EpochReport {
@@ -107,12 +118,19 @@ class OfflineTrainer {
     return report;
   }
 
-  /// Saves the epoch counter and the agent (versioned, checksummed, atomic).
-  void save(const std::filesystem::path& path) {
+  /// Saves the epoch counter and the agent (versioned, checksummed, atomic), with the
+  /// caller's `label` (see write_archive; label() of a checkpoint reads it back).
+  void save(const std::filesystem::path& path, std::string_view label = {}) {
     ByteWriter out;
     out.write<std::int64_t>(epoch_);
     agent_->save(out);
-    write_archive(path, kTrainerKind, kTrainerVersion, out);
+    write_archive(path, kTrainerKind, kTrainerVersion, out, label);
+  }
+
+  /// The label a checkpoint was saved with.
+  /// @throws IoError as load() does for a damaged or foreign file.
+  [[nodiscard]] static std::string label(const std::filesystem::path& path) {
+    return archive_label(path, kTrainerKind, kTrainerVersion);
   }
 
   /// Restores a checkpoint written by save() by a trainer of the same architecture.

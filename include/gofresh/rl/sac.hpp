@@ -10,6 +10,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/replay_buffer.hpp"
@@ -56,6 +57,22 @@ struct SACConfig {
                     cat("SACConfig: reward_scale must be finite, got ", reward_scale));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const SACConfig& c, F&& f) {
+  f("gamma", c.gamma);
+  f("tau", c.tau);
+  f("alpha", c.alpha);
+  f("auto_alpha", c.auto_alpha);
+  f("target_entropy", c.target_entropy);
+  f("lr", c.lr);
+  f("policy_lr", c.policy_lr);
+  f("alpha_lr", c.alpha_lr);
+  f("reward_scale", c.reward_scale);
+  f("seed", c.seed);
+  f("flush_denormals", c.flush_denormals);
+}
 
 /// What one update measured (means over the batch).
 struct SACMetrics {
