@@ -86,8 +86,11 @@ if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
     endif()
   endif()
   if(GOFRESH_SANITIZE)
+    # With the sanitizers GCC 12 also flags the self-initialised `__Y = __Y` of its own
+    # AVX-512 intrinsics headers as uninitialised.
     target_compile_options(gofresh_dev INTERFACE -fsanitize=address,undefined
-      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+      -fno-sanitize-recover=all -fno-omit-frame-pointer
+      $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
     target_link_options(gofresh_dev INTERFACE -fsanitize=address,undefined)
   endif()
 endif()

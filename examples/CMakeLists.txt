@@ -8,6 +8,7 @@ function(gofresh_add_example name)
 endfunction()
 
 gofresh_add_example(quickstart quickstart.cpp)
+gofresh_add_example(gofresh_minimal gofresh_minimal.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
 if(GOFRESH_HAS_MUJOCO)
   target_link_libraries(generate_dataset PRIVATE gofresh_mujoco)
@@ -23,6 +24,10 @@ gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
 if(GOFRESH_BUILD_TESTS)
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   add_test(NAME example_quickstart COMMAND quickstart)
+  # The minimal pipeline with a tiny budget: 60 episodes, 2 RNet epochs, 2 policy epochs.
+  add_test(NAME example_gofresh_minimal COMMAND gofresh_minimal 60 2 2)
+  set_tests_properties(example_gofresh_minimal PROPERTIES
+    PASS_REGULAR_EXPRESSION "room 4: final success [01]\\.[0-9]+.*overall: final success")
   add_test(NAME example_generate_dataset
     COMMAND generate_dataset --env umaze --episodes 20 --length 50 --seed 3 --out ${_work}/umaze)
   set_tests_properties(example_generate_dataset PROPERTIES FIXTURES_SETUP umaze_data)
@@ -56,8 +61,22 @@ if(GOFRESH_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "hops from the start to room 4")
   add_test(NAME example_umaze_tiny_graph
     COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph)
-  set_tests_properties(example_umaze_tiny_graph PROPERTIES
+  set_tests_properties(example_umaze_tiny_graph PROPERTIES RESOURCE_LOCK umaze_tiny_graph
     PASS_REGULAR_EXPRESSION "graph of [0-9]+ nodes")
+  # A changed graph setting rebuilds the graph and reuses the RNet; a changed RNet setting
+  # rebuilds both.
+  add_test(NAME example_umaze_tiny_graph_changed
+    COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph
+      --nearest-candidates 3)
+  set_tests_properties(example_umaze_tiny_graph_changed PROPERTIES
+    DEPENDS example_umaze_tiny_graph RESOURCE_LOCK umaze_tiny_graph
+    PASS_REGULAR_EXPRESSION "reusing [^\n]*rnet.bin" FAIL_REGULAR_EXPRESSION "reusing [^\n]*graph.bin")
+  add_test(NAME example_umaze_tiny_rnet_changed
+    COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph
+      --nearest-candidates 3 --rnet-epochs 3)
+  set_tests_properties(example_umaze_tiny_rnet_changed PROPERTIES
+    DEPENDS example_umaze_tiny_graph_changed RESOURCE_LOCK umaze_tiny_graph
+    PASS_REGULAR_EXPRESSION "graph of [0-9]+ nodes" FAIL_REGULAR_EXPRESSION "reusing")
   add_test(NAME example_umaze_tiny
     COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
   set_tests_properties(example_umaze_tiny PROPERTIES FIXTURES_SETUP umaze_tiny)

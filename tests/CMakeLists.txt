@@ -85,6 +85,10 @@ endfunction()
 gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
 gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
 gofresh_add_compile_fail_test(actor_concept compile_fail/actor_concept.cpp)
+gofresh_add_compile_fail_test(fast_reachability_hooks compile_fail/fast_reachability_hooks.cpp)
+gofresh_add_compile_fail_test(graph_storage_concept compile_fail/graph_storage_concept.cpp)
+gofresh_add_compile_fail_test(relabeler_concept compile_fail/relabeler_concept.cpp)
+gofresh_add_compile_fail_test(goal_environment_concept compile_fail/goal_environment_concept.cpp)
 
 # Every public header compiles on its own.
 if(NOT GOFRESH_SANITIZE)

@@ -7,8 +7,11 @@
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/checksum.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
+#include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
+#include "gofresh/core/thread_pool.hpp"
 #include "gofresh/core/types.hpp"
 
 #include "gofresh/data/collect.hpp"
@@ -17,12 +20,15 @@
 
 #include "gofresh/envs/point_umaze.hpp"
 #include "gofresh/envs/umaze_goals.hpp"
+#include "gofresh/envs/umaze_graph_quality.hpp"
 
 #include "gofresh/graph/adjacency_list.hpp"
 #include "gofresh/graph/builder.hpp"
 #include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/graph.hpp"
+#include "gofresh/graph/planner.hpp"
+#include "gofresh/graph/quality.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
 #include "gofresh/graph/scc.hpp"
 #include "gofresh/graph/shortest_paths.hpp"

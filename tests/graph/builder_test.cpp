@@ -11,6 +11,7 @@
 #include "support/toy_data.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 using gofresh::Direction;
 using gofresh::EpisodeDataset;
@@ -57,6 +58,37 @@ std::vector<Index> node_states(const gofresh::ReachabilityGraph& g) {
   for (const auto& n : g.graph.nodes()) out.push_back(n.state);
   return out;
 }
+
+// The same drift model written by a user with the fast hooks of FastReachabilityModel. It
+// counts the calls of each path, so a test can tell which one the builder took.
+struct FastDriftModel : DriftModel {
+  struct Calls {
+    std::atomic<long> generic{0}, fast{0};
+  };
+  Calls* calls;
+  explicit FastDriftModel(Calls& c) : calls(&c) {}
+  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
+    calls->generic += from.cols();
+    return DriftModel::logits(from, to);
+  }
+  struct Prepared {
+    const FastDriftModel* model;
+    Matrix<float> nodes;
+    gofresh::Vector<float> state_key(const gofresh::Vector<float>& e, Direction) const { return e; }
+    void logits_range(const gofresh::Vector<float>& key, Direction d, Index begin, Index end,
+                      float* out) const {
+      model->calls->fast += end - begin;
+      const Matrix<float> block = nodes.middleCols(begin, end - begin);
+      const Matrix<float> state = key.replicate(1, end - begin);
+      const RowVector<float> l = d == Direction::kOut ? model->DriftModel::logits(state, block)
+                                                      : model->DriftModel::logits(block, state);
+      std::copy(l.data(), l.data() + l.size(), out);
+    }
+  };
+  Prepared prepare_nodes(const Matrix<float>& nodes) const { return {this, nodes}; }
+};
+static_assert(gofresh::FastReachabilityModel<FastDriftModel>);
+static_assert(!gofresh::FastReachabilityModel<DriftModel>);
 
 }  // namespace
 
@@ -247,6 +279,21 @@ TEST_CASE("make_trajectory_consistent: a node's states from behind a wall go bac
   CHECK(again.out == nn.out);
   CHECK_THROWS_WITH(gofresh::make_trajectory_consistent(random_walks(2, 5, 1), nn, node_states),
                     Catch::Matchers::Contains("nearest nodes for"));
+}
+
+TEST_CASE("build_graph: a user model with the fast hooks gets the fast path, same graph",
+          "[graph][builder][concepts]") {
+  const auto data = random_walks(30, 40, 2);
+  FastDriftModel::Calls calls;
+  const FastDriftModel fast(calls);
+  const auto g = gofresh::build_graph(fast, data, {.capacity = 1000});
+  CHECK(calls.fast > 0);
+  CHECK(calls.generic == 0);
+  const auto plain = gofresh::build_graph(DriftModel{}, data, {.capacity = 1000});
+  CHECK(node_states(g) == node_states(plain));
+  CHECK(g.nn_out == plain.nn_out);
+  CHECK(g.nn_in == plain.nn_in);
+  CHECK(g.graph.topology().targets() == plain.graph.topology().targets());
 }
 
 TEST_CASE("build_graph: the graph is joined into one component", "[graph][builder]") {

@@ -128,7 +128,7 @@ TEST_CASE("GraphPlanner: the batch and single forms agree; new states find the b
   for (const Index k : {Index{0}, Index{1}, Index{2}, Index{3}}) {
     const gofresh::GraphPlanner p(g, drift, {.nearest_candidates = k});
     const auto nn = gofresh::nearest_nodes(drift, obs, nodes, true, k);
-    gofresh::RowVector<float> scratch;
+    gofresh::NodeChooser<gofresh::test::DriftModel>::Scratch scratch;
     for (Index s = 0; s < n; ++s) {
       REQUIRE(p.node_of(obs.col(s), gofresh::Direction::kOut, scratch) ==
               nn.out[static_cast<std::size_t>(s)]);

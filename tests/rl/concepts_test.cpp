@@ -2,6 +2,7 @@
 
 #include <gofresh/rl/concepts.hpp>
 #include <gofresh/rl/networks.hpp>
+#include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>
 
 #include "rl/line_world.hpp"
@@ -64,6 +65,17 @@ static_assert(gofresh::Critic<gofresh::TwinCritic<double>>);
 static_assert(!gofresh::Actor<gofresh::TwinCritic<float>>);
 static_assert(!gofresh::Critic<gofresh::GaussianActor<float>>);
 static_assert(gofresh::GoalEnvironment<gofresh::test::LineWorld>);
+static_assert(gofresh::OfflineAgent<gofresh::SAC<ActorArchetype, CriticArchetype>>);
+static_assert(
+    gofresh::OfflineAgent<gofresh::SAC<gofresh::GaussianActor<float>, gofresh::TwinCritic<float>>>);
+static_assert(!gofresh::OfflineAgent<ActorArchetype>);  // no update(batch)
+
+// Archetype: the least a type must provide to be a Relabeler.
+struct RelabelerArchetype {
+  void sample(gofresh::Rng&, gofresh::SlotWriter&) const {}
+  void finish(gofresh::ReplayBuffer&) {}
+};
+static_assert(gofresh::Relabeler<RelabelerArchetype>);
 
 }  // namespace
 

@@ -12,7 +12,8 @@
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/types.hpp"
-#include "gofresh/graph/builder.hpp"
+#include "gofresh/graph/builder_config.hpp"
+#include "gofresh/graph/nearest_nodes.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
 #include "gofresh/reachability/concepts.hpp"
 #include "gofresh/reachability/node_query.hpp"
@@ -81,13 +82,8 @@ class GraphPlanner {
   GraphPlanner(const ReachabilityGraph& graph, const M& model, GraphPlannerConfig config = {})
       : graph_(&graph),
         model_(&model),
-        config_(config),
-        query_(model, graph.node_embeddings().template cast<S>()) {
-    config_.validate();
-    GOFRESH_EXPECTS(graph.num_nodes() >= 1, "GraphPlanner: the graph has no nodes");
-    nodes_t_ = query_.nodes().transpose();
-    node_sq_ = query_.nodes().colwise().squaredNorm().transpose();
-  }
+        config_((config.validate(), config)),
+        chooser_(model, graph.node_embeddings().template cast<S>(), config.nearest_candidates) {}
 
   [[nodiscard]] const GraphPlannerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const ReachabilityGraph& graph() const noexcept { return *graph_; }
@@ -98,7 +94,7 @@ class GraphPlanner {
     ep.goal = goal;
     const Matrix<S> emb = model_->embed(Matrix<S>(goal.template cast<S>()));
     ep.goal_emb = emb.col(0).template cast<float>();
-    RowVector<S> scratch;
+    typename NodeChooser<M>::Scratch scratch;
     ep.goal_node = node_of(emb.col(0), Direction::kIn, scratch);
     return ep;
   }
@@ -107,7 +103,7 @@ class GraphPlanner {
   /// robot's control loop); updates the episode's waypoint.
   [[nodiscard]] Vector<float> goal_for(PlannerEpisode& ep, const Vector<float>& obs) const {
     const Matrix<S> emb = model_->embed(Matrix<S>(obs.template cast<S>()));
-    RowVector<S> scratch;
+    typename NodeChooser<M>::Scratch scratch;
     return target(ep, emb.col(0), scratch);
   }
 
@@ -122,7 +118,7 @@ class GraphPlanner {
     const Matrix<S> emb = model_->embed(Matrix<S>(obs.template cast<S>()));
     Matrix<float> out(obs.rows(), obs.cols());
     parallel_for_chunks(obs.cols(), 16, [&](Index, Index b, Index e) {
-      RowVector<S> scratch;
+      typename NodeChooser<M>::Scratch scratch;
       for (Index k = b; k < e; ++k)
         out.col(k) = target(episodes[static_cast<std::size_t>(k)], emb.col(k), scratch);
     });
@@ -132,22 +128,8 @@ class GraphPlanner {
   /// The node the builder's rule gives an embedding in `direction` (NN_out or NN_in).
   template <class Derived>
   [[nodiscard]] Vertex node_of(const Eigen::MatrixBase<Derived>& e, Direction direction,
-                               RowVector<S>& scratch) const {
-    query_.logits(e, direction, scratch);
-    const Index n = query_.num_nodes();
-    const Index k = config_.nearest_candidates;
-    if (k > 0 && k < n) {
-      // Squared distances up to |e|^2, which does not change their order (as nearest_nodes).
-      Vector<S> dist = node_sq_ - S(2) * (nodes_t_ * e.derived().template cast<S>());
-      std::vector<S> smallest;
-      const S radius = detail::kth_smallest(dist, k, smallest);
-      for (Index j = 0; j < n; ++j)
-        if (dist(j) > radius) scratch(j) = -std::numeric_limits<S>::infinity();
-    }
-    const S top = scratch.maxCoeff();
-    Index best = 0;
-    while (best + 1 < n && !(scratch(best) >= top)) ++best;
-    return static_cast<Vertex>(best);
+                               typename NodeChooser<M>::Scratch& scratch) const {
+    return chooser_.choose(e, direction, scratch);
   }
 
  private:
@@ -161,7 +143,7 @@ class GraphPlanner {
 
   template <class Derived>
   Vector<float> target(PlannerEpisode& ep, const Eigen::MatrixBase<Derived>& e,
-                       RowVector<S>& scratch) const {
+                       typename NodeChooser<M>::Scratch& scratch) const {
     const auto& paths = graph_->paths;
     const Vertex here = node_of(e, Direction::kOut, scratch);
     const Vertex g = ep.goal_node;
@@ -186,9 +168,7 @@ class GraphPlanner {
   const ReachabilityGraph* graph_;
   const M* model_;
   GraphPlannerConfig config_;
-  NodeQuery<M> query_;
-  Matrix<S> nodes_t_;
-  Vector<S> node_sq_;
+  NodeChooser<M> chooser_;
 };
 
 /// A policy that heads for the planner's waypoints: wraps `policy(obs, goal)` (batched, as

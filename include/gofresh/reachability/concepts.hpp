@@ -32,16 +32,27 @@ concept ReachabilityModel = requires(const M& model, const Matrix<typename M::sc
   { model.logits(x, x) } -> std::convertible_to<RowVector<typename M::scalar_type>>;
 };
 
-/// A ReachabilityModel with a fast one-against-many query: `prepare_nodes(node_embeddings)`
-/// returns an object whose `logits(embedding, direction, out)` fills `out` (1 x num_nodes)
-/// with R(embedding -> node) for Direction::kOut or R(node -> embedding) for Direction::kIn,
-/// equal (up to rounding) to the generic path through `logits`.
+/// A ReachabilityModel with a fast one-against-many query, through a few named hooks:
+/// `prepare_nodes(node_embeddings)` returns an object (kept for the nodes' lifetime) with
+///
+/// - `state_key(e, direction)`: what the model precomputes of one state's embedding for a
+///   direction (for the built-in FoldedRNet, the first comparator layer's share of the state);
+/// - `logits_range(key, direction, begin, end, out)`: writes out[0 .. end - begin) = the logits
+///   against nodes [begin, end): R(e -> node) for Direction::kOut, R(node -> e) for kIn.
+///
+/// Semantic requirements: the logits equal (up to rounding) those of the generic path through
+/// `logits`; both hooks are const and thread-safe. NodeQuery, the graph builder and the
+/// planner take this path for every model that offers it and the generic one otherwise.
 template <class M>
 concept FastReachabilityModel = ReachabilityModel<M> &&
     requires(const M& model, const Matrix<typename M::scalar_type>& nodes,
-             const Vector<typename M::scalar_type>& e, RowVector<typename M::scalar_type>& out) {
+             const Vector<typename M::scalar_type>& e, typename M::scalar_type* out) {
   model.prepare_nodes(nodes);
-  model.prepare_nodes(nodes).logits(e, Direction::kOut, out);
+  {
+    model.prepare_nodes(nodes).state_key(e, Direction::kOut)
+    } -> std::convertible_to<Vector<typename M::scalar_type>>;
+  model.prepare_nodes(nodes).logits_range(model.prepare_nodes(nodes).state_key(e, Direction::kOut),
+                                          Direction::kOut, Index{0}, Index{1}, out);
 };
 
 }  // namespace gofresh

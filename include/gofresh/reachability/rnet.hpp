@@ -281,14 +281,15 @@ class FoldedRNet {
 
     [[nodiscard]] Index num_nodes() const noexcept { return as_to_.cols(); }
 
-    /// First-layer pre-activation of the state's side: A e + b1 (kOut) or B e + b1 (kIn).
+    /// The state's key: its side of the first comparator layer's pre-activation, A e + b1
+    /// (kOut) or B e + b1 (kIn).
     template <class Derived>
-    [[nodiscard]] Vector<S> first_layer(const Eigen::MatrixBase<Derived>& e,
-                                        Direction direction) const {
+    [[nodiscard]] Vector<S> state_key(const Eigen::MatrixBase<Derived>& e,
+                                      Direction direction) const {
       return (direction == Direction::kOut ? net_->a_ * e : net_->b_ * e) + net_->b1_;
     }
 
-    /// out[0 .. end - begin) = logits against nodes [begin, end), given v = first_layer(e, d).
+    /// out[0 .. end - begin) = logits against nodes [begin, end), given v = state_key(e, d).
     void logits_range(const Vector<S>& v, Direction direction, Index begin, Index end,
                       S* out) const {
       const RowMajor& p = direction == Direction::kOut ? as_to_ : as_from_;
@@ -312,7 +313,7 @@ class FoldedRNet {
     /// out (1 x num_nodes) = R(e -> node) for kOut, R(node -> e) for kIn.
     void logits(const Vector<S>& e, Direction direction, RowVector<S>& out) const {
       out.resize(num_nodes());
-      logits_range(first_layer(e, direction), direction, 0, num_nodes(), out.data());
+      logits_range(state_key(e, direction), direction, 0, num_nodes(), out.data());
     }
 
    private:

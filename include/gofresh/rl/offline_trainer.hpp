@@ -64,13 +64,28 @@ struct EpochReport {
 inline constexpr std::string_view kTrainerKind = "gofresh.rl.offline_trainer";
 inline constexpr std::uint32_t kTrainerVersion = 1;
 
+/// What OfflineTrainer needs of an agent: one update on a minibatch, returning its metrics, and
+/// its whole state written to and read from a checkpoint. SAC<Actor, Critic> is one.
+///
+/// Semantic requirements: `load` after `save` restores a state from which the same updates give
+/// the same results bit for bit (resumed runs equal uninterrupted ones).
+template <class A>
+concept OfflineAgent = requires(A& agent, const TransitionBatch<typename A::S>& batch,
+                                ByteWriter& out, ByteReader& in) {
+  typename A::S;
+  requires Scalar<typename A::S>;
+  { agent.update(batch) } -> std::convertible_to<SACMetrics>;
+  agent.save(out);
+  agent.load(in);
+};
+
 /// Runs epochs of offline SAC on a relabeled replay buffer.
 ///
 /// Epoch e refills every slot of the buffer with `relabeler` from stream 2e of Rng(seed), then
 /// runs `updates_per_epoch` updates on uniform minibatches from stream 2e + 1. The trainer's
 /// state is therefore the epoch counter plus the agent, which is what a checkpoint holds.
-/// `Agent` is a SAC (anything with update(batch), save(out) and load(in)).
-template <class Agent, Relabeler R>
+/// `Agent` is a SAC, or any OfflineAgent.
+template <OfflineAgent Agent, Relabeler R>
 class OfflineTrainer {
  public:
   using S = typename Agent::S;

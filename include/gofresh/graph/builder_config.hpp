@@ -1,0 +1,76 @@
+/// @file
+/// GraphBuilderConfig: the settings of the graph memory's construction.
+#pragma once
+
+#include <cstdint>
+
+#include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
+#include "gofresh/core/types.hpp"
+
+namespace gofresh {
+
+/// What happens when a novel state arrives and the memory is full.
+enum class NodeOverflow {
+  /// Overwrite a uniformly random node, as the reference does (without its off-by-one that
+  /// never picks the last slot).
+  kReplaceRandom,
+  /// Keep the first `capacity` nodes and ignore later novel states.
+  kStop,
+};
+
+/// The default of GraphBuilderConfig::nearest_candidates. On the U-maze (paper-size data and
+/// RNet budget, seeds 0-4; a tenth of the data with a fifth of the RNet budget, seeds 0-7)
+/// K = 2 gives no edge between rooms that a wall separates. Over all nodes (the paper's rule)
+/// 0.08% (paper size, seed 2) to 3% (a tenth, seed 1) of the states get a nearest node more
+/// than 6 units away, and K = 8 still leaves 0.02% to 0.15%.
+inline constexpr Index kDefaultNearestCandidates = 2;
+
+/// Graph construction settings. Defaults scan every state and every transition (the
+/// reference subsamples 1% of each for the maze: node_ratio = edge_ratio = 0.01).
+struct GraphBuilderConfig {
+  Index capacity = 1000;
+  NodeOverflow overflow = NodeOverflow::kReplaceRandom;
+  double node_ratio = 1.0;  ///< fraction of states considered as nodes (Bernoulli per state)
+  double edge_ratio = 1.0;  ///< fraction of transitions that create edges
+  double threshold = 0.0;   ///< a node is "close" if its logit exceeds this (0 = sigmoid 0.5)
+  bool directed = true;     ///< false: the undirected ablation (NN_in = NN_out, two-way edges)
+  /// K > 0 (the default, K = 2): NN_out and NN_in are the argmax of R over the K nodes nearest
+  /// to the state in embedding space (Euclidean), which guards against a comparator that
+  /// scores some distant pairs as reachable (see nearest_nodes). 0 is the paper's and the
+  /// reference's rule: the argmax over all nodes.
+  Index nearest_candidates = kDefaultNearestCandidates;
+  /// Make the nearest nodes of dataset states agree with their trajectories before making
+  /// edges (see make_trajectory_consistent); false is the paper's rule.
+  bool trajectory_consistent = true;
+  std::uint64_t seed = 0;  ///< subsampling and replacement draws
+
+  /// @throws std::invalid_argument naming the bad field.
+  void validate() const {
+    GOFRESH_EXPECTS(capacity >= 1 && capacity < 65535,
+                    cat("GraphBuilderConfig: capacity must be in [1, 65534], got ", capacity));
+    GOFRESH_EXPECTS(node_ratio > 0 && node_ratio <= 1,
+                    cat("GraphBuilderConfig: node_ratio must be in (0, 1], got ", node_ratio));
+    GOFRESH_EXPECTS(edge_ratio > 0 && edge_ratio <= 1,
+                    cat("GraphBuilderConfig: edge_ratio must be in (0, 1], got ", edge_ratio));
+    GOFRESH_EXPECTS(
+        nearest_candidates >= 0,
+        cat("GraphBuilderConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
+  }
+};
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const GraphBuilderConfig& c, F&& f) {
+  f("capacity", c.capacity);
+  f("overflow", c.overflow);
+  f("node_ratio", c.node_ratio);
+  f("edge_ratio", c.edge_ratio);
+  f("threshold", c.threshold);
+  f("directed", c.directed);
+  f("nearest_candidates", c.nearest_candidates);
+  f("trajectory_consistent", c.trajectory_consistent);
+  f("seed", c.seed);
+}
+
+}  // namespace gofresh

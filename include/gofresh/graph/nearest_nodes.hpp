@@ -1,0 +1,163 @@
+/// @file
+/// NN_out and NN_in of every dataset state: the nodes a state reaches and is reached from
+/// (reference section 2.7), optionally among its nearest embeddings.
+#pragma once
+
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include "gofresh/core/config.hpp"
+#include "gofresh/core/parallel.hpp"
+#include "gofresh/core/types.hpp"
+#include "gofresh/graph/concepts.hpp"
+#include "gofresh/reachability/concepts.hpp"
+#include "gofresh/reachability/node_query.hpp"
+
+namespace gofresh {
+
+namespace detail {
+
+// The k-th smallest entry of v (1 <= k <= size): one pass keeping the k smallest sorted, which
+// for k << size rejects most entries with one comparison.
+template <class S>
+S kth_smallest(const Vector<S>& v, Index k, std::vector<S>& smallest) {
+  const auto kk = static_cast<std::size_t>(k);
+  smallest.assign(v.data(), v.data() + k);
+  std::sort(smallest.begin(), smallest.end());
+  for (Index j = k; j < v.size(); ++j) {
+    const S x = v(j);
+    if (!(x < smallest[kk - 1])) continue;
+    auto at = std::upper_bound(smallest.begin(), smallest.end() - 1, x);
+    std::move_backward(at, smallest.end() - 1, smallest.end());
+    *at = x;
+  }
+  return smallest[kk - 1];
+}
+
+}  // namespace detail
+
+/// Nearest nodes of every state (NN_in equals NN_out in the undirected case).
+struct NearestNodes {
+  std::vector<Vertex> out;  ///< argmax_n R(s -> n)
+  std::vector<Vertex> in;   ///< argmax_n R(n -> s)
+};
+
+/// The builder's rule for the node of one embedding: the argmax of R over the `candidates`
+/// nodes nearest to it in embedding space (all nodes at the K-th distance included; every node
+/// for 0), the first maximum on ties. One chooser serves the builder (every dataset state) and
+/// the planner (new states); it is const and thread-safe, each thread with its own Scratch.
+template <ReachabilityModel M>
+class NodeChooser {
+ public:
+  using S = typename M::scalar_type;
+
+  /// Per-thread working memory.
+  struct Scratch {
+    typename NodeQuery<M>::StateKey key;
+    RowVector<S> logits;
+    Vector<S> dist;
+    std::vector<S> smallest;
+  };
+
+  /// @throws std::invalid_argument without nodes or for negative candidates.
+  NodeChooser(const M& model, const Matrix<S>& nodes, Index candidates)
+      : query_(model, nodes), candidates_(candidates) {
+    GOFRESH_EXPECTS(nodes.cols() >= 1, "nearest_nodes: there are no nodes");
+    GOFRESH_EXPECTS(candidates >= 0,
+                    cat("nearest_nodes: candidates must be >= 0, got ", candidates));
+    restrict_ = candidates > 0 && candidates < nodes.cols();
+    if (restrict_) {
+      nodes_t_ = nodes.transpose();
+      node_sq_ = nodes.colwise().squaredNorm().transpose();
+    }
+  }
+
+  [[nodiscard]] const NodeQuery<M>& query() const noexcept { return query_; }
+
+  /// NN_out of `e` and, if `directed`, NN_in (else `in` is left as it is).
+  template <class Derived>
+  void choose(const Eigen::MatrixBase<Derived>& e, bool directed, Vertex& out, Vertex& in,
+              Scratch& s) const {
+    const Index n = query_.num_nodes();
+    query_.key_into(e, s.key);
+    S radius = 0;
+    if (restrict_) {
+      // Squared distances up to the state's own norm, which does not change their order.
+      s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
+      s.dist = node_sq_ - S(2) * s.dist;
+      radius = detail::kth_smallest(s.dist, candidates_, s.smallest);
+    }
+    s.logits.resize(n);
+    for (const Direction d : {Direction::kOut, Direction::kIn}) {
+      if (!directed && d == Direction::kIn) break;
+      query_.logits_range(s.key, d, 0, n, s.logits.data());
+      if (restrict_)
+        s.logits = (s.dist.transpose().array() <= radius)
+                       .select(s.logits, -std::numeric_limits<S>::infinity());
+      // First maximum: a vectorised max, then a scan for its first position (Eigen's
+      // maxCoeff(&index) and std::max_element are scalar, several times slower).
+      const S top = s.logits.maxCoeff();
+      Index best = 0;
+      while (best + 1 < n && !(s.logits(best) >= top)) ++best;
+      (d == Direction::kOut ? out : in) = static_cast<Vertex>(best);
+    }
+  }
+
+  /// The node of `e` in one direction: NN_out for kOut, NN_in for kIn.
+  template <class Derived>
+  [[nodiscard]] Vertex choose(const Eigen::MatrixBase<Derived>& e, Direction direction,
+                              Scratch& s) const {
+    Vertex out = 0, in = 0;
+    if (direction == Direction::kOut) {
+      choose(e, false, out, in, s);
+      return out;
+    }
+    // NN_in alone: the same rule, scored in the other direction.
+    choose(e, true, out, in, s);
+    return in;
+  }
+
+ private:
+  NodeQuery<M> query_;
+  Index candidates_;
+  bool restrict_ = false;
+  Matrix<S> nodes_t_;
+  Vector<S> node_sq_;
+};
+
+/// NN_out(s) = argmax_n R(s -> n) and NN_in(s) = argmax_n R(n -> s) for every embedding,
+/// through the model's fast path when it has one, in parallel chunks (memory stays bounded:
+/// one row of logits per thread).
+///
+/// With `candidates` = K > 0 the argmax runs over the K nodes nearest to the state in
+/// embedding space only (all nodes at the K-th distance included; see NodeChooser). A
+/// comparator is free to be non-metric, and a trained one can score some far-apart pairs as
+/// reachable: on the paper's U-maze data, up to 0.1% of the states get a nearest node out of
+/// reach (more than 6 units away, mostly in another room: "the same spot of another room with
+/// a similar heading", with logits of 1 to 3), and each such assignment becomes a shortcut edge
+/// through a wall. Such nodes are rarely among the state's nearest embeddings: over all
+/// candidates seed 2 of that data has 7,867 of its 10 M states out of reach, with K = 8 2,072,
+/// with K = 1 to 4 none. K = 1 is the nearest embedding alone (NN_in then equals NN_out);
+/// K = 2 keeps a directed choice between the two nearest.
+template <ReachabilityModel M>
+[[nodiscard]] NearestNodes nearest_nodes(const M& model, const Matrix<typename M::scalar_type>& emb,
+                                         const Matrix<typename M::scalar_type>& nodes,
+                                         bool directed = true, Index candidates = 0) {
+  const NodeChooser<M> chooser(model, nodes, candidates);
+  const Index num_states = emb.cols();
+  NearestNodes nn;
+  nn.out.resize(static_cast<std::size_t>(num_states));
+  nn.in.resize(static_cast<std::size_t>(num_states));
+  parallel_for_chunks(num_states, 2048, [&](Index, Index b, Index e) {
+    typename NodeChooser<M>::Scratch scratch;
+    for (Index s = b; s < e; ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      chooser.choose(emb.col(s), directed, nn.out[i], nn.in[i], scratch);
+    }
+  });
+  if (!directed) nn.in = nn.out;
+  return nn;
+}
+
+}  // namespace gofresh
