@@ -3,7 +3,7 @@
 // Counters: relabeled slots per second; the time per iteration is the full refill.
 #include <benchmark/benchmark.h>
 
-#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
 
 #include "graph_fixtures.hpp"

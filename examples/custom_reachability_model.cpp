@@ -13,7 +13,7 @@
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/graph/builder.hpp>
 
-#include "cli.hpp"
+#include "harness/cli.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli.hpp"
+#include "harness/cli.hpp"
 
 namespace {
 

@@ -21,7 +21,7 @@
 #include <gofresh/envs/mujoco/walker.hpp>
 #endif
 
-#include "cli.hpp"
+#include "harness/cli.hpp"
 
 int main(int argc, char** argv) {
   return gofresh::examples::run_main("generate_dataset", [&] {

@@ -16,8 +16,8 @@
 
 #include <gofresh/envs/mujoco/pusher.hpp>
 
-#include "cli.hpp"
-#include "pipeline.hpp"
+#include "harness/cli.hpp"
+#include "harness/pipeline.hpp"
 
 namespace {
 

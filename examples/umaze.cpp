@@ -25,9 +25,9 @@
 #include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/reachability/node_query.hpp>
 
-#include "cli.hpp"
-#include "maze_pictures.hpp"
-#include "pipeline.hpp"
+#include "harness/cli.hpp"
+#include "harness/maze_pictures.hpp"
+#include "harness/pipeline.hpp"
 
 namespace {
 

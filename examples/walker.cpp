@@ -17,8 +17,8 @@
 
 #include <gofresh/envs/mujoco/walker.hpp>
 
-#include "cli.hpp"
-#include "pipeline.hpp"
+#include "harness/cli.hpp"
+#include "harness/pipeline.hpp"
 
 namespace {
 

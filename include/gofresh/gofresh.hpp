@@ -27,6 +27,7 @@
 #include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/graph.hpp"
+#include "gofresh/graph/graph_file.hpp"
 #include "gofresh/graph/planner.hpp"
 #include "gofresh/graph/quality.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
@@ -57,7 +58,7 @@
 
 #include "gofresh/relabel/actionable_models.hpp"
 #include "gofresh/relabel/concepts.hpp"
-#include "gofresh/relabel/gofresh.hpp"
+#include "gofresh/relabel/graph_reward.hpp"
 #include "gofresh/relabel/hindsight.hpp"
 #include "gofresh/relabel/oracle.hpp"
 

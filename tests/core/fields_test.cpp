@@ -5,7 +5,7 @@
 #include <gofresh/reachability/pair_sampler.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
-#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
 #include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>

@@ -4,6 +4,7 @@
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/graph_file.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 

@@ -2,13 +2,19 @@
 
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/graph_file.hpp>
 #include <gofresh/relabel/actionable_models.hpp>
-#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
 #include <gofresh/relabel/oracle.hpp>
 
+#include <algorithm>
 #include <map>
+#include <type_traits>
 
+#include "support/temp_dir.hpp"
+
+#include "support/matrix_storage.hpp"
 #include "support/toy_data.hpp"
 
 using gofresh::EpisodeDataset;
@@ -328,4 +334,63 @@ TEST_CASE("ReplayBuffer: minibatches gather the slots' observations", "[relabel]
   CHECK(batch.not_done(0) == 0.f);  // the random-goal slot is terminal
   CHECK(batch.reward(1) == 1.f);
   CHECK_THROWS_AS(ReplayBuffer(data, 0), std::invalid_argument);
+}
+
+TEST_CASE("GO-FRESH: the memory on a user storage gives the same graph and rewards",
+          "[relabel][gofresh][graph][concepts]") {
+  using gofresh::test::MatrixStorage;
+  Fixture f;
+  const auto dense = gofresh::build_graph<MatrixStorage>(f.model, f.data, {.capacity = 1000});
+  static_assert(std::is_same_v<decltype(dense.graph.topology()), const MatrixStorage&>);
+  const auto& csr = f.graph;
+  REQUIRE(dense.num_nodes() == csr.num_nodes());
+  REQUIRE(dense.graph.num_edges() == csr.graph.num_edges());
+  CHECK(csr.graph.num_edges() > 2 * csr.num_nodes());
+  for (Vertex v = 0; v < csr.num_nodes(); ++v) {
+    CHECK(dense.graph.node(v).state == csr.graph.node(v).state);
+    const auto a = dense.graph.out_edges(v);
+    const auto b = csr.graph.out_edges(v);
+    REQUIRE(std::equal(a.begin(), a.end(), b.begin(), b.end()));
+    for (const Vertex w : b) {
+      CHECK(dense.edge_number(v, w) == csr.edge_number(v, w));
+      const auto ta = dense.transitions_behind(v, w);
+      const auto tb = csr.transitions_behind(v, w);
+      CHECK(std::equal(ta.begin(), ta.end(), tb.begin(), tb.end()));
+    }
+  }
+  CHECK(dense.edge_number(0, 0) == -1);
+  CHECK(dense.nn_out == csr.nn_out);
+  CHECK(dense.nn_in == csr.nn_in);
+  CHECK(dense.paths.hop_table() == csr.paths.hop_table());
+
+  // Rewards, sub-goals and edge slots: the same buffer, slot for slot.
+  gofresh::GoFreshRelabeler on_dense(f.data, dense, f.model, f.emb, {});
+  gofresh::GoFreshRelabeler on_csr(f.data, csr, f.model, f.emb, {});
+  ReplayBuffer a(f.data, 20000), b(f.data, 20000);
+  gofresh::Rng ra(5), rb(5);
+  gofresh::fill(on_dense, a, ra);
+  gofresh::fill(on_csr, b, rb);
+  Index edge_slots = 0;
+  for (Index i = 0; i < a.capacity(); ++i) {
+    const Slot& x = a.slot(i);
+    const Slot& y = b.slot(i);
+    REQUIRE(x.state == y.state);
+    REQUIRE(x.goal == y.goal);
+    REQUIRE(x.kind == y.kind);
+    REQUIRE(x.reward == y.reward);
+    edge_slots += x.kind == SlotKind::kEdge;
+  }
+  CHECK(edge_slots > 100);
+
+  // The file loads into either storage.
+  gofresh::test::TempDir dir;
+  gofresh::save_graph(dir / "dense.bin", dense);
+  const auto back = gofresh::load_graph<MatrixStorage>(dir / "dense.bin");
+  const auto back_csr = gofresh::load_graph(dir / "dense.bin");
+  CHECK(back.graph.num_edges() == csr.graph.num_edges());
+  CHECK(back.provenance.first_edge == back_csr.provenance.first_edge);
+  CHECK(back.provenance.transitions == csr.provenance.transitions);
+  for (Vertex v = 0; v < csr.num_nodes(); ++v)
+    for (const Vertex w : csr.graph.out_edges(v))
+      REQUIRE(back.edge_number(v, w) == csr.edge_number(v, w));
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <concepts>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -13,7 +14,9 @@
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/data/episode_dataset.hpp"
+#include "gofresh/graph/adjacency_list.hpp"
 #include "gofresh/graph/builder_config.hpp"
+#include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/edges.hpp"
 #include "gofresh/graph/nearest_nodes.hpp"
@@ -42,10 +45,13 @@ inline std::string seconds_text(double s) {
 
 /// Builds the graph memory (paper Algorithm 1): embed_states, select_nodes, nearest_nodes,
 /// build_edges, connect_components, then all-pairs hop counts and next hops by one BFS per
-/// node. `log` (optional) receives one line per stage.
+/// node. `log` (optional) receives one line per stage. The stages build on AdjacencyList;
+/// the result is frozen into `Storage` (CSRGraph by default, or any GraphStorage constructible
+/// from an AdjacencyList), the same graph whatever the storage.
 /// @throws std::invalid_argument for a bad configuration or an empty dataset.
-template <ReachabilityModel M>
-[[nodiscard]] ReachabilityGraph build_graph(
+template <GraphStorage Storage = CSRGraph, ReachabilityModel M>
+requires std::constructible_from<Storage, const AdjacencyList&>
+[[nodiscard]] BasicReachabilityGraph<Storage> build_graph(
     const M& model, const EpisodeDataset& data, const GraphBuilderConfig& config,
     const std::function<void(const std::string&)>& log = {}) {
   using detail::Clock;
@@ -53,7 +59,7 @@ template <ReachabilityModel M>
   using detail::seconds_text;
   config.validate();
   GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
-  ReachabilityGraph result;
+  BasicReachabilityGraph<Storage> result;
   result.directed = config.directed;
   GraphBuildStats& stats = result.stats;
   auto say = [&](const std::string& line) {
@@ -106,7 +112,7 @@ template <ReachabilityModel M>
   say(cat(joined.components_before, " strongly connected components joined with ",
           joined.edges_added, " edges in ", seconds_text(stats.seconds_connect)));
 
-  // Freeze: payloads, CSR topology, provenance aligned with the CSR edge order.
+  // Freeze: payloads, the storage, provenance in the storage's edge order.
   std::vector<MemoryNode> payload(static_cast<std::size_t>(n));
   for (Vertex v = 0; v < n; ++v) {
     auto& node = payload[static_cast<std::size_t>(v)];
@@ -114,15 +120,18 @@ template <ReachabilityModel M>
     node.observation = data.observation(node.state);
     node.embedding = sel.embeddings.col(v).template cast<float>();
   }
-  CSRGraph csr(edges.adjacency);
+  Storage frozen(edges.adjacency);
+  GOFRESH_ASSERT(frozen.num_vertices() == n && frozen.num_edges() == edges.adjacency.num_edges());
   EdgeProvenance& prov = result.provenance;
-  prov.offsets.assign(static_cast<std::size_t>(csr.num_edges()) + 1, 0);
+  prov.offsets.assign(static_cast<std::size_t>(frozen.num_edges()) + 1, 0);
+  prov.first_edge.assign(static_cast<std::size_t>(n) + 1, 0);
   prov.transitions.reserve(edges.records.size());
   const auto& records = edges.records;
   std::size_t r = 0;
   std::int64_t edge = 0;
-  for (Vertex u = 0; u < n; ++u)
-    for (const Vertex v : csr.out_edges(u)) {
+  for (Vertex u = 0; u < n; ++u) {
+    prov.first_edge[static_cast<std::size_t>(u)] = edge;
+    for (const Vertex v : frozen.out_edges(u)) {
       while (r < records.size() &&
              (records[r].from < u || (records[r].from == u && records[r].to < v)))
         ++r;
@@ -131,13 +140,16 @@ template <ReachabilityModel M>
       prov.offsets[static_cast<std::size_t>(++edge)] =
           static_cast<std::int64_t>(prov.transitions.size());
     }
+  }
+  prov.first_edge[static_cast<std::size_t>(n)] = edge;
   edges = EdgeSet{};
-  result.graph = Graph<MemoryNode, CSRGraph>(std::move(payload), std::move(csr));
+  result.graph = Graph<MemoryNode, Storage>(std::move(payload), std::move(frozen));
   result.nn_out = std::move(nn.out);
   result.nn_in = std::move(nn.in);
 
   t0 = Clock::now();
-  result.paths = ShortestPaths<ReachabilityGraph::Hop>(result.graph.topology());
+  result.paths =
+      ShortestPaths<typename BasicReachabilityGraph<Storage>::Hop>(result.graph.topology());
   stats.seconds_paths = seconds_since(t0);
   say(cat("all-pairs shortest paths over ", n, " nodes in ", seconds_text(stats.seconds_paths)));
   return result;

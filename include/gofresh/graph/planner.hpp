@@ -72,21 +72,22 @@ struct PlannerEpisode {
 /// one or two pair logits; the path itself is O(1) per hop from the memory's next-hop table.
 /// The planner is const after construction and may serve several threads, each with its own
 /// episodes.
-template <ReachabilityModel M>
+template <ReachabilityModel M, GraphStorage Storage = CSRGraph>
 class GraphPlanner {
  public:
   using S = typename M::scalar_type;
+  using memory_type = BasicReachabilityGraph<Storage>;
 
   /// The graph and the model must outlive the planner.
   /// @throws std::invalid_argument for a bad config or an empty graph.
-  GraphPlanner(const ReachabilityGraph& graph, const M& model, GraphPlannerConfig config = {})
+  GraphPlanner(const memory_type& graph, const M& model, GraphPlannerConfig config = {})
       : graph_(&graph),
         model_(&model),
         config_((config.validate(), config)),
         chooser_(model, graph.node_embeddings().template cast<S>(), config.nearest_candidates) {}
 
   [[nodiscard]] const GraphPlannerConfig& config() const noexcept { return config_; }
-  [[nodiscard]] const ReachabilityGraph& graph() const noexcept { return *graph_; }
+  [[nodiscard]] const memory_type& graph() const noexcept { return *graph_; }
 
   /// Starts an episode toward the goal observation `goal`.
   [[nodiscard]] PlannerEpisode start(const Vector<float>& goal) const {
@@ -165,7 +166,7 @@ class GraphPlanner {
     return graph_->graph.node(ep.waypoint).observation;
   }
 
-  const ReachabilityGraph* graph_;
+  const memory_type* graph_;
   const M* model_;
   GraphPlannerConfig config_;
   NodeChooser<M> chooser_;
@@ -175,10 +176,10 @@ class GraphPlanner {
 /// `evaluate` calls it) so that each column's goal is replaced by the planner's choice. The
 /// episodes start at the first call (their goals are that call's goals); call reset() before
 /// the next evaluation.
-template <ReachabilityModel M, class Policy>
+template <ReachabilityModel M, GraphStorage Storage, class Policy>
 class PlannedPolicy {
  public:
-  PlannedPolicy(const GraphPlanner<M>& planner, Policy policy)
+  PlannedPolicy(const GraphPlanner<M, Storage>& planner, Policy policy)
       : planner_(&planner), policy_(std::move(policy)) {}
 
   Matrix<float> operator()(const Matrix<float>& obs, const Matrix<float>& goals) {
@@ -194,7 +195,7 @@ class PlannedPolicy {
   [[nodiscard]] const std::vector<PlannerEpisode>& episodes() const noexcept { return episodes_; }
 
  private:
-  const GraphPlanner<M>* planner_;
+  const GraphPlanner<M, Storage>* planner_;
   Policy policy_;
   std::vector<PlannerEpisode> episodes_;
 };

@@ -15,7 +15,7 @@
 #include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/reachability_graph.hpp>
 #include <gofresh/relabel/actionable_models.hpp>
-#include <gofresh/relabel/gofresh.hpp>
+#include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
 #include <gofresh/relabel/oracle.hpp>
 #include <gofresh/rl/evaluation.hpp>

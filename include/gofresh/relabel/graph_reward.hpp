@@ -8,8 +8,10 @@
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
+#include "gofresh/core/parallel.hpp"
+#include "gofresh/graph/concepts.hpp"
+#include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
-#include "gofresh/nn/batch_parallel.hpp"
 #include "gofresh/reachability/concepts.hpp"
 #include "gofresh/relabel/concepts.hpp"
 
@@ -56,14 +58,15 @@ void for_each_field(const GoFreshConfig& c, F&& f) {
 /// d_g = hops(p_j+1, NN_in(g)): the path node's distance, not that of the chosen transition's
 /// own next state, as the reference does. The RNet term is computed for all slots at once in
 /// finish(). The graph terms are stored unscaled until then.
-template <ReachabilityModel M>
+template <ReachabilityModel M, GraphStorage Storage = CSRGraph>
 class GoFreshRelabeler {
  public:
   using S = typename M::scalar_type;
+  using memory_type = BasicReachabilityGraph<Storage>;
 
   /// `embeddings` are the model's embeddings of every dataset state (feat x num_states).
   /// @throws std::invalid_argument if the sizes disagree or the settings are invalid.
-  GoFreshRelabeler(const EpisodeDataset& data, const ReachabilityGraph& graph, const M& model,
+  GoFreshRelabeler(const EpisodeDataset& data, const memory_type& graph, const M& model,
                    const Matrix<S>& embeddings, GoFreshConfig config)
       : data_(&data), graph_(&graph), model_(&model), emb_(&embeddings), config_(config) {
     GOFRESH_EXPECTS(embeddings.cols() == data.num_states(),
@@ -102,9 +105,8 @@ class GoFreshRelabeler {
         if (!writer.write({s, s + 1, goal, hops(from, m), false, SlotKind::kSubgoal}, t)) return;
       }
     if (config_.edges) {
-      const auto& csr = graph_->graph.topology();
       for (std::size_t j = 0; j + 1 < path.size(); ++j) {
-        const auto behind = graph_->provenance.of(csr.edge_index(path[j], path[j + 1]));
+        const auto behind = graph_->transitions_behind(path[j], path[j + 1]);
         if (behind.empty()) continue;  // added to connect the graph: no transition behind it
         const std::int64_t e = behind[static_cast<std::size_t>(
             uniform_int(rng, 0, static_cast<Index>(behind.size()) - 1))];
@@ -150,7 +152,7 @@ class GoFreshRelabeler {
 
  private:
   const EpisodeDataset* data_;
-  const ReachabilityGraph* graph_;
+  const memory_type* graph_;
   const M* model_;
   const Matrix<S>* emb_;
   GoFreshConfig config_;

@@ -14,6 +14,7 @@
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/graph_file.hpp>
 #include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/quality.hpp>
 #include <gofresh/io/dataset_files.hpp>

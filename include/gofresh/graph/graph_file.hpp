@@ -1,0 +1,198 @@
+/// @file
+/// The graph memory's files: save_graph / load_graph (one versioned, checksummed archive) and
+/// export_graph_npz (for numpy).
+#pragma once
+
+#include <concepts>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gofresh/core/archive.hpp"
+#include "gofresh/core/config.hpp"
+#include "gofresh/graph/csr.hpp"
+#include "gofresh/graph/reachability_graph.hpp"
+#include "gofresh/io/npz.hpp"
+
+namespace gofresh {
+
+/// Archive kind of a saved ReachabilityGraph.
+inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
+/// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned).
+inline constexpr std::uint32_t kReachabilityGraphVersion = 2;
+
+/// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
+/// versioned, checksummed file, written atomically, with the caller's `label` (see
+/// write_archive; graph_label reads it back).
+template <GraphStorage Storage>
+void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<Storage>& g,
+                std::string_view label = {}) {
+  ByteWriter out;
+  out.write<std::uint8_t>(g.directed ? 1 : 0);
+  const Vertex n = g.num_nodes();
+  out.write<std::int64_t>(n);
+  out.write_matrix(g.node_observations());
+  out.write_matrix(g.node_embeddings());
+  for (Vertex v = 0; v < n; ++v) out.write<std::int64_t>(g.graph.node(v).state);
+  auto write_vector = [&](const auto& v) {
+    out.write<std::uint64_t>(v.size());
+    out.write_array(v.data(), v.size());
+  };
+  // The topology as CSR offsets and targets, whatever the storage.
+  std::vector<std::int64_t> offsets{0};
+  std::vector<Vertex> targets;
+  targets.reserve(static_cast<std::size_t>(g.graph.num_edges()));
+  for (Vertex u = 0; u < n; ++u) {
+    for (const Vertex v : g.graph.out_edges(u)) targets.push_back(v);
+    offsets.push_back(static_cast<std::int64_t>(targets.size()));
+  }
+  write_vector(offsets);
+  write_vector(targets);
+  write_vector(g.provenance.offsets);
+  write_vector(g.provenance.transitions);
+  write_vector(g.nn_out);
+  write_vector(g.nn_in);
+  write_vector(g.paths.hop_table());
+  write_vector(g.paths.next_table());
+  const auto& s = g.stats;
+  for (const Index v : {s.states_scanned, s.nodes_replaced, s.transitions_used, s.states_reassigned,
+                        s.components_before_connection, s.connecting_edges})
+    out.write<std::int64_t>(v);
+  for (const double v : {s.seconds_embed, s.seconds_nodes, s.seconds_nearest, s.seconds_edges,
+                         s.seconds_connect, s.seconds_paths})
+    out.write(v);
+  write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out, label);
+}
+
+/// The label a graph file was saved with.
+/// @throws IoError for a damaged or foreign file.
+[[nodiscard]] inline std::string graph_label(const std::filesystem::path& path) {
+  return archive_label(path, kReachabilityGraphKind, kReachabilityGraphVersion);
+}
+
+/// Loads a graph written by save_graph, checking every size and index, into `Storage` (which
+/// must be constructible from a CSRGraph).
+/// @throws IoError naming the file and the field at fault.
+template <GraphStorage Storage = CSRGraph>
+requires std::constructible_from<Storage, const CSRGraph&>
+[[nodiscard]] BasicReachabilityGraph<Storage> load_graph(const std::filesystem::path& path) {
+  using Hop = typename BasicReachabilityGraph<Storage>::Hop;
+  auto archive = read_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion);
+  ByteReader& in = archive.payload;
+  BasicReachabilityGraph<Storage> g;
+  g.directed = in.read<std::uint8_t>("directed") != 0;
+  const auto n = in.read<std::int64_t>("num_nodes");
+  if (n < 0 || n >= ShortestPaths<Hop>::kUnreachable)
+    in.fail("num_nodes", cat("implausible node count ", n));
+  const Matrix<float> obs = in.read_matrix<float>("node_observations");
+  const Matrix<float> emb = in.read_matrix<float>("node_embeddings");
+  if (obs.cols() != n || emb.cols() != n) in.fail("nodes", "payload columns differ from num_nodes");
+  std::vector<MemoryNode> nodes(static_cast<std::size_t>(n));
+  for (std::size_t v = 0; v < nodes.size(); ++v) {
+    nodes[v].state = in.read<std::int64_t>("node_states");
+    nodes[v].observation = obs.col(static_cast<Index>(v));
+    nodes[v].embedding = emb.col(static_cast<Index>(v));
+  }
+  auto read_vector = [&](auto& v, std::string_view field) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    const auto size = in.read<std::uint64_t>(field);
+    if (size > in.remaining() / sizeof(T)) in.fail(field, cat(size, " entries run past the end"));
+    v.resize(static_cast<std::size_t>(size));
+    in.read_array(v.data(), v.size(), field);
+  };
+  std::vector<std::int64_t> offsets;
+  std::vector<Vertex> targets;
+  read_vector(offsets, "edge_offsets");
+  read_vector(targets, "edge_targets");
+  if (offsets.size() != static_cast<std::size_t>(n) + 1 || offsets.front() != 0 ||
+      offsets.back() != static_cast<std::int64_t>(targets.size()))
+    in.fail("edge_offsets", "inconsistent with the node and edge counts");
+  std::vector<std::pair<Vertex, Vertex>> edges;
+  edges.reserve(targets.size());
+  for (Vertex u = 0; u < n; ++u) {
+    const auto b = offsets[static_cast<std::size_t>(u)];
+    const auto e = offsets[static_cast<std::size_t>(u) + 1];
+    if (b > e) in.fail("edge_offsets", "not increasing");
+    for (auto k = b; k < e; ++k) {
+      const Vertex v = targets[static_cast<std::size_t>(k)];
+      if (v < 0 || v >= n) in.fail("edge_targets", cat("vertex ", v, " out of range"));
+      edges.emplace_back(u, v);
+    }
+  }
+  CSRGraph csr(static_cast<Vertex>(n), edges);
+  if (csr.num_edges() != static_cast<std::int64_t>(targets.size()))
+    in.fail("edge_targets", "duplicate or unsorted edges");
+  if constexpr (std::same_as<Storage, CSRGraph>)
+    g.graph = Graph<MemoryNode, CSRGraph>(std::move(nodes), std::move(csr));
+  else
+    g.graph = Graph<MemoryNode, Storage>(std::move(nodes), Storage(csr));
+  g.provenance.first_edge.assign(offsets.begin(), offsets.end());
+  read_vector(g.provenance.offsets, "provenance_offsets");
+  read_vector(g.provenance.transitions, "provenance_transitions");
+  if (g.provenance.offsets.size() != targets.size() + 1 || g.provenance.offsets.front() != 0 ||
+      g.provenance.offsets.back() != static_cast<std::int64_t>(g.provenance.transitions.size()))
+    in.fail("provenance_offsets", "inconsistent with the edge count");
+  read_vector(g.nn_out, "nn_out");
+  read_vector(g.nn_in, "nn_in");
+  if (g.nn_out.size() != g.nn_in.size()) in.fail("nn_in", "length differs from nn_out");
+  for (const auto* nn : {&g.nn_out, &g.nn_in})
+    for (const Vertex v : *nn)
+      if (v < 0 || v >= n) in.fail("nearest nodes", cat("vertex ", v, " out of range"));
+  std::vector<Hop> hops;
+  std::vector<Vertex> next;
+  read_vector(hops, "hops");
+  read_vector(next, "next_hops");
+  if (hops.size() != static_cast<std::size_t>(n * n) || next.size() != hops.size())
+    in.fail("hops", "table size differs from num_nodes squared");
+  g.paths =
+      ShortestPaths<Hop>::from_tables(static_cast<Vertex>(n), std::move(hops), std::move(next));
+  auto& s = g.stats;
+  for (Index* v : {&s.states_scanned, &s.nodes_replaced, &s.transitions_used, &s.states_reassigned,
+                   &s.components_before_connection, &s.connecting_edges})
+    if (v != &s.states_reassigned || archive.version >= 2) *v = in.read<std::int64_t>("stats");
+  for (double* v : {&s.seconds_embed, &s.seconds_nodes, &s.seconds_nearest, &s.seconds_edges,
+                    &s.seconds_connect, &s.seconds_paths})
+    *v = in.read<double>("stats");
+  in.expect_end();
+  return g;
+}
+
+/// Writes the graph for inspection with numpy: `node_obs` (n x obs_dim), `node_state` (n),
+/// `edges` (m x 2, from -> to), `hops` (n x n, row = from, 65535 = unreachable), `nn_out` and
+/// `nn_in` (one per dataset state).
+template <GraphStorage Storage>
+void export_graph_npz(const std::filesystem::path& path, const BasicReachabilityGraph<Storage>& g,
+                      bool compress = true) {
+  using io::NpyArray;
+  io::Npz npz;
+  const Vertex n = g.num_nodes();
+  npz.set("node_obs", NpyArray::from_matrix(g.node_observations()));
+  Eigen::Matrix<std::int64_t, 1, Eigen::Dynamic> states(n);
+  for (Vertex v = 0; v < n; ++v) states(v) = g.graph.node(v).state;
+  npz.set("node_state", NpyArray::from_matrix(states, true));
+  Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic> edges(2, g.graph.num_edges());
+  Index k = 0;
+  for (Vertex u = 0; u < n; ++u)
+    for (const Vertex v : g.graph.out_edges(u)) {
+      edges(0, k) = u;
+      edges(1, k++) = v;
+    }
+  npz.set("edges", NpyArray::from_matrix(edges));
+  // The table is target-major, i.e. the column-major matrix M(from, to); from_matrix(X)
+  // writes C-order rows from X's columns, so X = M^T gives rows indexed by `from`.
+  Eigen::Map<const Eigen::Matrix<std::uint16_t, Eigen::Dynamic, Eigen::Dynamic>> hops(
+      g.paths.hop_table().data(), n, n);
+  npz.set("hops", NpyArray::from_matrix(hops.transpose()));
+  auto vertices = [](const std::vector<Vertex>& v) {
+    return NpyArray::from_matrix(Eigen::Map<const Eigen::Matrix<Vertex, 1, Eigen::Dynamic>>(
+                                     v.data(), static_cast<Index>(v.size())),
+                                 true);
+  };
+  npz.set("nn_out", vertices(g.nn_out));
+  npz.set("nn_in", vertices(g.nn_in));
+  io::write_npz(path, npz, compress);
+}
+
+}  // namespace gofresh
