@@ -25,6 +25,7 @@ option(GOFRESH_USE_OPENMP "Multi-thread the hot loops with OpenMP" ON)
 # off for binaries that must run on other machines. The exported targets impose no flags.
 option(GOFRESH_NATIVE "Compile gofresh's own programs with -march=native" ON)
 option(GOFRESH_SANITIZE "Build gofresh's own programs with AddressSanitizer and UBSan" OFF)
+option(GOFRESH_FUZZ "Also build the libFuzzer target of the file readers (clang only)" OFF)
 set(GOFRESH_WITH_MUJOCO AUTO CACHE STRING "Build gofresh::mujoco: ON, OFF or AUTO")
 set_property(CACHE GOFRESH_WITH_MUJOCO PROPERTY STRINGS ON OFF AUTO)
 

@@ -53,8 +53,8 @@ const fs::path& dataset_dir() {
     fs::create_directories(d);
     gofresh::set_num_threads(2);
     const auto data = gofresh::envs::generate_umaze_dataset({.episodes = 3000, .length = 1000});
-    gofresh::io::save_ogbench(data, d / "stored.npz", false);
-    gofresh::io::save_ogbench(data, d / "deflated.npz", true);
+    gofresh::io::save_ogbench(data, d / "stored.npz", {.compress = false});
+    gofresh::io::save_ogbench(data, d / "deflated.npz", {.compress = true});
     gofresh::io::save_episode_directory(data, d / "episodes");
     return d;
   }();

@@ -40,6 +40,17 @@ if(GOFRESH_BUILD_TESTS)
       COMMAND generate_dataset --env walker --episodes 4 --length 50 --out ${_work}/walker)
     set_tests_properties(example_generate_dataset_walker PROPERTIES
       PASS_REGULAR_EXPRESSION "coverage lie_back .*coverage arabesque")
+    # The OGBench layout with the walker's qpos / qvel, read back by dataset_info.
+    add_test(NAME example_generate_dataset_walker_ogbench
+      COMMAND generate_dataset --env walker --episodes 3 --length 20 --format ogbench
+        --out ${_work}/walker_ogbench.npz)
+    set_tests_properties(example_generate_dataset_walker_ogbench PROPERTIES
+      FIXTURES_SETUP walker_ogbench)
+    add_test(NAME example_dataset_info_walker_ogbench
+      COMMAND dataset_info ${_work}/walker_ogbench.npz)
+    set_tests_properties(example_dataset_info_walker_ogbench PROPERTIES
+      FIXTURES_REQUIRED walker_ogbench
+      PASS_REGULAR_EXPRESSION "\"episodes\": 3.*\"sim_dim\": 18")
     # The MuJoCo pipelines on their tiny presets; each prints its own summary line.
     set(_walker_output "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
     set(_pusher_output "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")

@@ -39,7 +39,9 @@ int main(int argc, char** argv) {
     j["episodes"] = data.num_episodes();
     j["transitions"] = data.num_transitions();
     j["states"] = data.num_states();
-    j["episode_length"] = data.common_episode_length();
+    // null when the episodes differ in length
+    const auto length = data.common_episode_length();
+    j["episode_length"] = length >= 0 ? nlohmann::json(length) : nlohmann::json();
     j["obs_dim"] = data.obs_dim();
     j["act_dim"] = data.act_dim();
     j["sim_dim"] = data.sim_dim();

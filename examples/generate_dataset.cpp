@@ -1,9 +1,12 @@
 // generate_dataset: collects a random-action offline dataset and writes it as a directory of
-// per-episode .npz files (the layout the reference implementation and ExoRL use).
+// per-episode .npz files (the layout the reference implementation and ExoRL use), or with
+// --format ogbench as one OGBench .npz file (observations, actions, bool terminals, and the
+// walker's qpos / qvel).
 //
 //   generate_dataset --env umaze --episodes 10000 --length 1000 --seed 0 --out data/umaze
 //   generate_dataset --env pusher --episodes 10000 --length 200 --out data/pusher  (MuJoCo)
 //   generate_dataset --env walker --episodes 1000 --length 1000 --out data/walker  (MuJoCo)
+//   generate_dataset --env umaze --episodes 1000 --format ogbench --out data/umaze.npz
 //
 // For the walker it also reports, for each RoboYoga goal, how many states of the data are
 // within the success threshold of it.
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
     std::string out;
     int threads = gofresh::num_threads();
     bool compress = false;
+    std::string format = "episodes";
 #if defined(GOFRESH_HAS_MUJOCO)
     app.add_option("--env", env, "environment")
         ->check(CLI::IsMember({"umaze", "pusher", "walker"}));
@@ -43,7 +47,11 @@ int main(int argc, char** argv) {
     app.add_option("--length", length, "transitions per episode (umaze 1000, pusher 200)")
         ->check(CLI::PositiveNumber);
     app.add_option("--seed", config.seed, "random seed");
-    app.add_option("--out", out, "output directory")->required();
+    app.add_option("--out", out, "output directory (--format ogbench: output .npz file)")
+        ->required();
+    app.add_option("--format", format,
+                   "episodes: a directory of per-episode .npz files; ogbench: one OGBench .npz")
+        ->check(CLI::IsMember({"episodes", "ogbench"}));
     app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
     app.add_flag("--compress", compress, "deflate the .npz files (like np.savez_compressed)");
     try {
@@ -76,7 +84,13 @@ int main(int argc, char** argv) {
       data = gofresh::envs::generate_umaze_dataset(config, progress);
     }
     std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
-    gofresh::io::save_episode_directory(data, out, compress);
+    if (format == "ogbench") {
+      // The walker's simulator states are qpos (9) then qvel (9), as OGBench stores them.
+      const gofresh::Index qpos_dim = env == "walker" ? 9 : 0;
+      gofresh::io::save_ogbench(data, out, {.compress = compress, .qpos_dim = qpos_dim});
+    } else {
+      gofresh::io::save_episode_directory(data, out, compress);
+    }
 #if defined(GOFRESH_HAS_MUJOCO)
     if (env == "walker") {
       const auto& goals = gofresh::mujoco::roboyoga_goals();

@@ -36,7 +36,33 @@ gofresh_add_test(nn_test
 
 gofresh_add_test(io_test
   io/npz_test.cpp
-  io/dataset_files_test.cpp)
+  io/dataset_files_test.cpp
+  io/hostile_corpus_test.cpp)
+
+# The regression corpus of hostile files, written by make_corpus, and the fuzz target of the
+# file readers: its driver reads the corpus and the test data, then mutates them for a bounded
+# time (under the sanitizers in the sanitizer build). GOFRESH_FUZZ with clang builds the
+# libFuzzer target instead (fuzz_readers_libfuzzer).
+add_executable(make_corpus fuzz/make_corpus.cpp)
+target_link_libraries(make_corpus PRIVATE gofresh_dev)
+target_include_directories(make_corpus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_executable(fuzz_readers fuzz/fuzz_readers.cpp)
+target_link_libraries(fuzz_readers PRIVATE gofresh_dev)
+add_test(NAME hostile_corpus COMMAND make_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+set_tests_properties(hostile_corpus PROPERTIES FIXTURES_SETUP hostile_corpus)
+add_test(NAME fuzz_readers COMMAND fuzz_readers -runs=200000 -max_total_time=45 -seed=1
+  ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/data/npz
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/ogbench.npz ${CMAKE_CURRENT_SOURCE_DIR}/data/walker_goals.csv
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/pusher_goals.csv)
+set_tests_properties(fuzz_readers PROPERTIES FIXTURES_REQUIRED hostile_corpus
+  PASS_REGULAR_EXPRESSION "none crashed")
+if(GOFRESH_FUZZ)
+  add_executable(fuzz_readers_libfuzzer fuzz/fuzz_readers.cpp)
+  target_link_libraries(fuzz_readers_libfuzzer PRIVATE gofresh)
+  target_compile_definitions(fuzz_readers_libfuzzer PRIVATE GOFRESH_LIBFUZZER)
+  target_compile_options(fuzz_readers_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_readers_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
 
 gofresh_add_test(reachability_test
   reachability/pair_sampler_test.cpp

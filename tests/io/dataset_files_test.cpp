@@ -76,6 +76,88 @@ TEST_CASE("dataset writers round trip through both layouts", "[io][dataset]") {
   CHECK(serial.observations() == a.observations());
 }
 
+TEST_CASE("OGBench layout: bool terminals, qpos / qvel, one-state episodes, regular form",
+          "[io][dataset][ogbench]") {
+  gofresh::test::TempDir tmp;
+  using gofresh::Index;
+  using gofresh::io::NpyArray;
+  const EpisodeDataset d = gofresh::io::load_episode_directory(kData + "/episodes");
+  REQUIRE(d.sim_dim() == 3);
+
+  SECTION("written as OGBench writes it, simulator states as qpos / qvel") {
+    gofresh::io::save_ogbench(d, tmp / "og.npz", {.qpos_dim = 2});
+    const auto npz = gofresh::io::read_npz(tmp / "og.npz");
+    CHECK(npz.at("terminals").dtype == gofresh::io::DType::kBool);
+    CHECK(npz.at("qpos").shape == std::vector<Index>{d.num_states(), 2});
+    CHECK(npz.at("qvel").shape == std::vector<Index>{d.num_states(), 1});
+    const EpisodeDataset back = gofresh::io::load_dataset(tmp / "og.npz");
+    check_same_transitions(d, back);
+    CHECK(back.sim_states() == d.sim_states());
+    CHECK_THROWS_WITH(gofresh::io::save_ogbench(d, tmp / "bad.npz", {.qpos_dim = 4}),
+                      Contains("qpos_dim 4"));
+  }
+
+  // Raw arrays in the file's row layout: 7 states, episodes [0, 2], [3] (one state), [4, 6].
+  Matrix<float> obs(2, 7), act(1, 7);
+  for (Index i = 0; i < 7; ++i) {
+    obs.col(i) << static_cast<float>(i), static_cast<float>(10 * i);
+    act(0, i) = 0.5f * static_cast<float>(i);
+  }
+  Eigen::Matrix<bool, 1, Eigen::Dynamic> term(7);
+  term << false, false, true, true, false, false, true;
+
+  SECTION("a one-state episode is skipped, as OGBench's loader yields nothing from it") {
+    gofresh::io::Npz npz;
+    npz.set("observations", NpyArray::from_matrix(obs));
+    npz.set("actions", NpyArray::from_matrix(act));
+    npz.set("terminals", NpyArray::from_matrix(term, true));
+    npz.set("qpos", NpyArray::from_matrix(Matrix<float>(obs.topRows(1))));
+    gofresh::io::write_npz(tmp / "one.npz", npz);
+    CHECK_THROWS_WITH(gofresh::io::load_dataset(tmp / "one.npz"),
+                      Contains("one.npz") && Contains("'qpos' without 'qvel'"));
+    npz.set("qvel", NpyArray::from_matrix(Matrix<float>(obs.bottomRows(1))));
+    gofresh::io::write_npz(tmp / "one.npz", npz);
+    const EpisodeDataset one = gofresh::io::load_dataset(tmp / "one.npz");
+    REQUIRE(one.num_episodes() == 2);
+    CHECK(one.num_transitions() == 4);
+    CHECK(one.episode_observations(1).col(0) == obs.col(4));
+    CHECK(one.transition(2).action(0) == act(0, 4));
+    CHECK(one.sim_states().col(3) == obs.col(4));
+  }
+
+  SECTION("the regular form, one row per transition with next_observations") {
+    // Transitions of episodes [0, 2] and [4, 6]: rows 0, 1 and 4, 5.
+    Matrix<float> o(2, 4), next(2, 4), a(1, 4);
+    const Index rows[] = {0, 1, 4, 5};
+    for (Index k = 0; k < 4; ++k) {
+      o.col(k) = obs.col(rows[k]);
+      next.col(k) = obs.col(rows[k] + 1);
+      a(0, k) = act(0, rows[k]);
+    }
+    Eigen::Matrix<bool, 1, Eigen::Dynamic> last(4);
+    last << false, true, false, true;
+    gofresh::io::Npz npz;
+    npz.set("observations", NpyArray::from_matrix(o));
+    npz.set("next_observations", NpyArray::from_matrix(next));
+    npz.set("actions", NpyArray::from_matrix(a));
+    npz.set("terminals", NpyArray::from_matrix(last, true));
+    gofresh::io::write_npz(tmp / "regular.npz", npz);
+    const EpisodeDataset r = gofresh::io::load_dataset(tmp / "regular.npz");
+    REQUIRE(r.num_episodes() == 2);
+    REQUIRE(r.num_transitions() == 4);
+    for (Index k = 0; k < 4; ++k) {
+      CHECK(r.transition(k).obs == o.col(k));
+      CHECK(r.transition(k).next_obs == next.col(k));
+      CHECK(r.transition(k).action(0) == a(0, k));
+    }
+    next(1, 0) += 1;  // no longer the next row's observation
+    npz.set("next_observations", NpyArray::from_matrix(next));
+    gofresh::io::write_npz(tmp / "regular.npz", npz);
+    CHECK_THROWS_WITH(gofresh::io::load_dataset(tmp / "regular.npz"),
+                      Contains("regular.npz") && Contains("next_observations row 0"));
+  }
+}
+
 TEST_CASE("bad dataset files are rejected with the file named", "[io][dataset]") {
   gofresh::test::TempDir tmp;
   using gofresh::io::NpyArray;

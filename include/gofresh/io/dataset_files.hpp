@@ -5,9 +5,15 @@
 ///    `observation` (T+1, d), `action` (T+1, a) where action[0] is a dummy and action[t] led
 ///    from obs[t-1] to obs[t], and optionally `physics` (T+1, p). Files are taken in file-name
 ///    order, hidden files skipped.
-/// 2. OGBench-style single `.npz`: flat `observations` (N, d), `actions` (N, a) and
-///    `terminals` (N,), where terminals[i] = 1 marks the last state of an episode and action i
-///    leads from obs i to obs i + 1 within an episode (the action at a terminal is unused).
+/// 2. OGBench single `.npz`, as OGBench's data-generation scripts write it: flat
+///    `observations` (N, d), `actions` (N, a) and `terminals` (N,; bool, or any number type),
+///    where terminals[i] marks the last state of an episode and action i leads from obs i to
+///    obs i + 1 within an episode (the action at a terminal is unused); optionally `qpos`
+///    (N, nq) and `qvel` (N, nv), the simulator states, loaded as EpisodeDataset's simulator
+///    state [qpos; qvel]. A file that also has `next_observations` (N, d) is in OGBench's
+///    "regular" form instead, one row per transition: terminals[i] marks an episode's last
+///    transition, whose `next_observations` row is the episode's last state (its simulator
+///    state is not stored, so `qpos` / `qvel` are not loaded from such a file).
 #pragma once
 
 #include <algorithm>
@@ -125,55 +131,128 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
   });
 }
 
-/// Loads an OGBench-style single `.npz` (layout 2).
+/// Loads an OGBench `.npz` (layout 2, either form). Episodes of a single state (two terminals
+/// in a row), which hold no transition, are skipped, as OGBench's loader yields no transition
+/// from them.
 /// @throws IoError naming the file and entry at fault.
 [[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path) {
   const Npz npz = read_npz(path);
+  const std::string file = path.string();
   const NpyArray& obs_a = npz.at("observations", {-1, -1});
   const Index n = obs_a.shape[0];
-  Matrix<float> obs = obs_a.as_matrix<float>(cat(path.string(), ": observations"));
-  const Matrix<float> act =
-      npz.at("actions", {n, -1}).as_matrix<float>(cat(path.string(), ": actions"));
-  const Matrix<float> term =
-      npz.at("terminals", {n}).as_matrix<float>(cat(path.string(), ": terminals"));
+  const Index d = obs_a.shape[1];
+  const Matrix<float> rows = obs_a.as_matrix<float>(cat(file, ": observations"));
+  const Matrix<float> act = npz.at("actions", {n, -1}).as_matrix<float>(cat(file, ": actions"));
+  const Matrix<float> term = npz.at("terminals", {n}).as_matrix<float>(cat(file, ": terminals"));
+  const bool regular = npz.contains("next_observations");
+
+  // Per episode: its rows [first, last] of the file.
+  std::vector<std::pair<Index, Index>> episodes;
+  for (Index i = 0, first = 0; i < n; ++i)
+    if (term(0, i) != 0.f || i + 1 == n) {
+      episodes.emplace_back(first, i);
+      first = i + 1;
+    }
+
+  Matrix<float> obs, transitions, sim;
   std::vector<Index> state_begin{0};
-  for (Index i = 0; i < n; ++i)
-    if (term(0, i) != 0.f || i + 1 == n) state_begin.push_back(i + 1);
-  // Keep each episode's actions but the one stored at its terminal state.
-  Matrix<float> transitions(act.rows(), n - static_cast<Index>(state_begin.size()) + 1);
-  for (std::size_t e = 0; e + 1 < state_begin.size(); ++e) {
-    const Index b = state_begin[e];
-    const Index len = state_begin[e + 1] - b - 1;
-    if (len < 1)
-      throw IoError(cat(path.string(), ": episode ending at index ", b, " has a single state"));
-    transitions.middleCols(b - static_cast<Index>(e), len) = act.middleCols(b, len);
+  if (regular) {
+    const Matrix<float> next =
+        npz.at("next_observations", {n, d}).as_matrix<float>(cat(file, ": next_observations"));
+    const Index states = n + static_cast<Index>(episodes.size());
+    obs.resize(d, states);
+    transitions.resize(act.rows(), n);
+    for (const auto& [first, last] : episodes) {
+      const Index s0 = state_begin.back();
+      const Index len = last - first + 1;
+      obs.middleCols(s0, len) = rows.middleCols(first, len);
+      obs.col(s0 + len) = next.col(last);
+      transitions.middleCols(s0 - static_cast<Index>(state_begin.size()) + 1, len) =
+          act.middleCols(first, len);
+      for (Index i = first; i < last; ++i)
+        if (next.col(i) != rows.col(i + 1))
+          throw IoError(cat(file, ": next_observations row ", i, " differs from observations row ",
+                            i + 1, " within an episode (terminals[", i, "] is 0)"));
+      state_begin.push_back(s0 + len + 1);
+    }
+  } else {
+    Matrix<float> qpos, qvel;
+    if (npz.contains("qpos") != npz.contains("qvel"))
+      throw IoError(cat(file, ": has '", npz.contains("qpos") ? "qpos" : "qvel", "' without '",
+                        npz.contains("qpos") ? "qvel" : "qpos", "'"));
+    if (npz.contains("qpos")) {
+      qpos = npz.at("qpos", {n, -1}).as_matrix<float>(cat(file, ": qpos"));
+      qvel = npz.at("qvel", {n, -1}).as_matrix<float>(cat(file, ": qvel"));
+    }
+    Index states = 0;
+    for (const auto& [first, last] : episodes)
+      if (last > first) states += last - first + 1;
+    obs.resize(d, states);
+    transitions.resize(act.rows(), states - static_cast<Index>(episodes.size()));
+    if (qpos.size() > 0) sim.resize(qpos.rows() + qvel.rows(), states);
+    Index kept = 0;
+    for (const auto& [first, last] : episodes) {
+      if (last == first) continue;  // a single state: no transition
+      const Index s0 = state_begin.back();
+      const Index len = last - first + 1;
+      obs.middleCols(s0, len) = rows.middleCols(first, len);
+      transitions.middleCols(s0 - kept, len - 1) = act.middleCols(first, len - 1);
+      if (sim.size() > 0) {
+        sim.block(0, s0, qpos.rows(), len) = qpos.middleCols(first, len);
+        sim.block(qpos.rows(), s0, qvel.rows(), len) = qvel.middleCols(first, len);
+      }
+      state_begin.push_back(s0 + len);
+      ++kept;
+    }
+    transitions.conservativeResize(Eigen::NoChange, state_begin.back() - kept);
   }
+  if (state_begin.size() < 2) throw IoError(cat(file, ": no episode with a transition"));
   try {
-    return EpisodeDataset::from_arrays(std::move(obs), std::move(transitions), Matrix<float>(),
+    return EpisodeDataset::from_arrays(std::move(obs), std::move(transitions), std::move(sim),
                                        std::move(state_begin));
   } catch (const std::invalid_argument& error) {
-    throw IoError(cat(path.string(), ": ", error.what()));
+    throw IoError(cat(file, ": ", error.what()));
   }
 }
 
-/// Writes a dataset as an OGBench-style `.npz` (layout 2), float32 arrays; the action stored
-/// at each terminal state is zero.
+/// How save_ogbench writes a dataset.
+struct OgbenchWriteOptions {
+  bool compress = false;  ///< deflate the arrays
+  /// With simulator states: their first `qpos_dim` rows are written as `qpos`, the rest as
+  /// `qvel` (the walker's are 9 + 9); 0 writes no simulator states.
+  Index qpos_dim = 0;
+};
+
+/// Writes a dataset as OGBench's data-generation scripts do (layout 2, compact form): float32
+/// `observations` and `actions` (the action stored at each terminal state is zero), bool
+/// `terminals`, and float32 `qpos` / `qvel` when asked for.
+/// @throws std::invalid_argument if qpos_dim is set and the dataset has fewer simulator state
+/// entries.
 inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path& path,
-                         bool compress = false) {
+                         const OgbenchWriteOptions& options = {}) {
+  GOFRESH_EXPECTS(options.qpos_dim >= 0 && options.qpos_dim <= data.sim_dim(),
+                  cat("save_ogbench: qpos_dim ", options.qpos_dim, " for ", data.sim_dim(),
+                      " simulator state entries"));
   const Index n = data.num_states();
   Matrix<float> act = Matrix<float>::Zero(data.act_dim(), n);
-  Matrix<float> term = Matrix<float>::Zero(1, n);
+  Eigen::Matrix<bool, 1, Eigen::Dynamic> term = Eigen::Matrix<bool, 1, Eigen::Dynamic>::Zero(n);
   for (Index e = 0; e < data.num_episodes(); ++e) {
     const Index s0 = data.episode_state_begin(e);
     const Index steps = data.episode_length(e);
     act.middleCols(s0, steps) = data.episode_actions(e);
-    term(0, s0 + steps) = 1.f;
+    term(0, s0 + steps) = true;
   }
   Npz npz;
   npz.set("observations", NpyArray::from_matrix(data.observations()));
   npz.set("actions", NpyArray::from_matrix(act));
   npz.set("terminals", NpyArray::from_matrix(term, true));
-  write_npz(path, npz, compress);
+  if (options.qpos_dim > 0) {
+    npz.set("qpos",
+            NpyArray::from_matrix(Matrix<float>(data.sim_states().topRows(options.qpos_dim))));
+    npz.set("qvel", NpyArray::from_matrix(Matrix<float>(
+                        data.sim_states().bottomRows(data.sim_dim() - options.qpos_dim))));
+  }
+  write_npz(path, npz, options.compress);
 }
 
 /// Loads either layout: a directory is read as layout 1, a file as layout 2.

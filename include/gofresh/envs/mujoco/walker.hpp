@@ -325,7 +325,7 @@ static_assert(GoalEnvironment<WalkerGoalEnv>);
   if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
   std::vector<WalkerGoal> goals;
   for (Index r = 0; r < table.num_rows(); ++r) {
-    WalkerGoal g{name >= 0 ? table.cell(r, name) : cat("goal", r), {}};
+    WalkerGoal g{name >= 0 ? std::string(table.cell(r, name)) : cat("goal", r), {}};
     for (std::size_t i = 0; i < 9; ++i) g.qpos[i] = table.number(r, cols[i]);
     goals.push_back(std::move(g));
   }
