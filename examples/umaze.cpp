@@ -10,7 +10,7 @@
 // memory, offline SAC on relabeled data, and evaluation in the maze. The trained RNet
 // (DIR/rnet.bin) and the graph (DIR/graph.bin) are reused by later runs with the same inputs
 // (DIR/rnet.json and DIR/graph.json record what they were made from), so a second method
-// reuses them; the undirected ablation has its own (DIR/rnet-symmetric.bin,
+// reuses them; the undirected ablation has its own (DIR/rnet-undirected.bin,
 // DIR/graph-undirected.bin). The graph is also exported as DIR/graph.npz and drawn in
 // DIR/graph.svg with the reward heatmaps of the paper's Figure 3 toward a goal in room 4
 // (DIR/reward_rnet.svg, DIR/reward_graph.svg). Each method writes DIR/<method>/results.json,

@@ -457,7 +457,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     return finish();
   }
 
-  // Stage 2: the RNet (the undirected ablation trains a symmetric one; the planner of the
+  // Stage 2: the RNet (the undirected ablation trains an undirected one; the planner of the
   // other methods uses GO-FRESH's).
   const bool directed = method != Method::kUndirected;
   // Generated data is its configuration; loaded data its content (new files at the same path
@@ -469,8 +469,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     for (const char* k : {"method", "eval_goals", "nearest_candidates", "trajectory_consistent"})
       data_key.erase(k);
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
-                                    {.tau_reach = spec.tau_reach, .symmetric = !directed}, p.rnet,
-                                    directed ? "" : "-symmetric", results);
+                                    {.tau_reach = spec.tau_reach, .directed = directed}, p.rnet,
+                                    directed ? "" : "-undirected", results);
   if (o.stop_after == "rnet") return finish();
 
   // Stage 3: the graph memory.

@@ -8,9 +8,11 @@
 #include "gofresh/core/checksum.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
+#include "gofresh/core/file.hpp"
 #include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
+#include "gofresh/core/rng_io.hpp"
 #include "gofresh/core/thread_pool.hpp"
 #include "gofresh/core/types.hpp"
 

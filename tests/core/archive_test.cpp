@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/core/rng_io.hpp>
 #include <gofresh/core/checksum.hpp>
 
 #include "support/temp_dir.hpp"
@@ -37,7 +38,7 @@ TEST_CASE("archive: round trip of values, strings, matrices and engine state", "
   out.write_string("hello");
   out.write_matrix(m);
   out.write_matrix(ints);
-  out.write_rng(rng);
+  gofresh::write_rng(out, rng);
   gofresh::write_archive(path, "test.kind", 2, out);
 
   auto archive = gofresh::read_archive(path, "test.kind", 3);
@@ -48,7 +49,7 @@ TEST_CASE("archive: round trip of values, strings, matrices and engine state", "
   CHECK(in.read_string("c") == "hello");
   CHECK(in.read_matrix<float>("m") == m);
   CHECK(in.read_matrix<std::int64_t>("ints") == ints);
-  CHECK(in.read_rng("rng") == rng);
+  CHECK(gofresh::read_rng(in, "rng") == rng);
   in.expect_end();
   // No temporary file is left behind.
   CHECK(std::distance(std::filesystem::directory_iterator(dir.path()),

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/core/random.hpp>
 #include <gofresh/io/npz.hpp>
 
 #include <algorithm>

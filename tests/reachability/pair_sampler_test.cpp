@@ -71,7 +71,7 @@ TEST_CASE(
     "[reachability][sampler]") {
   const auto data = chain_dataset(10, 20);
   const PairSampler directed(data, {.tau_reach = 3, .valid_ratio = 0});
-  const PairSampler symmetric(data, {.tau_reach = 3, .symmetric = true, .valid_ratio = 0});
+  const PairSampler symmetric(data, {.tau_reach = 3, .directed = false, .valid_ratio = 0});
   gofresh::Rng rng(2);
   Index backward_positives = 0;
   for (int k = 0; k < 20000; ++k) {
@@ -114,7 +114,7 @@ TEST_CASE("PairSampler: impossible configurations are rejected", "[reachability]
   CHECK_THROWS_WITH(
       PairSampler(data, {.tau_reach = 5}),
       Catch::Matchers::Contains("episode 0") && Catch::Matchers::Contains("tau_reach"));
-  CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 3, .symmetric = true}),
+  CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 3, .directed = false}),
                     Catch::Matchers::Contains("negative might not exist"));
   CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 0}), Catch::Matchers::Contains("tau_reach"));
   CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 1, .neg_ratio = 1.5}),

@@ -96,13 +96,13 @@ TEST_CASE("GO-FRESH: sub-goals follow the path, edge transitions are real", "[re
     std::vector<std::int64_t> edge_slots;
     Index subgoals = 0;
     Index j = i + 1;
-    for (; j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kSubgoal; ++j) {
+    for (; j < buffer.capacity() && buffer.slot(j).kind == gofresh::GoFreshSlot::kSubgoal; ++j) {
       const Slot& sub = buffer.slot(j);
       REQUIRE(sub.state == main.state);
       REQUIRE(sub.goal == f.graph.graph.node(path[static_cast<std::size_t>(subgoals)]).state);
       ++subgoals;
     }
-    for (; j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kEdge; ++j)
+    for (; j < buffer.capacity() && buffer.slot(j).kind == gofresh::GoFreshSlot::kEdge; ++j)
       edge_slots.push_back(j);
     const bool complete = j < buffer.capacity() && buffer.slot(j).kind == SlotKind::kMain &&
                           (j % gofresh::kFillRange) != 0;
@@ -199,12 +199,12 @@ TEST_CASE("HER: one reward-1 transition per cut, prefixes toward the cut and the
   Index cuts = 0;
   for (Index i = 0; i + 1 < buffer.capacity(); ++i) {
     const Slot& r = buffer.slot(i);
-    if (r.kind != SlotKind::kRandomGoal) continue;
+    if (r.kind != gofresh::HindsightSlot::kRandomGoal) continue;
     ++cuts;
     REQUIRE(r.reward == 0.f);
     REQUIRE(r.done);
     const Slot& h = buffer.slot(i + 1);
-    REQUIRE(h.kind == SlotKind::kHindsight);
+    REQUIRE(h.kind == gofresh::HindsightSlot::kHindsight);
     REQUIRE(h.state == r.state);
     REQUIRE(h.goal == h.next_state);
     REQUIRE(h.reward == 1.f);
@@ -212,13 +212,14 @@ TEST_CASE("HER: one reward-1 transition per cut, prefixes toward the cut and the
     const Index cut_step = r.state - data.episode_state_begin(data.episode_of_state(r.state));
     Index j = i + 2;
     Index prefix = 0;
-    for (; j < buffer.capacity() && (buffer.slot(j).kind == SlotKind::kPrefixToCut ||
-                                     buffer.slot(j).kind == SlotKind::kPrefixToRandom);
+    for (;
+         j < buffer.capacity() && (buffer.slot(j).kind == gofresh::HindsightSlot::kPrefixToCut ||
+                                   buffer.slot(j).kind == gofresh::HindsightSlot::kPrefixToRandom);
          ++j, ++prefix) {
       const Slot& p = buffer.slot(j);
       REQUIRE(p.reward == 0.f);
       REQUIRE(!p.done);
-      REQUIRE(p.goal == (p.kind == SlotKind::kPrefixToCut ? r.next_state : r.goal));
+      REQUIRE(p.goal == (p.kind == gofresh::HindsightSlot::kPrefixToCut ? r.next_state : r.goal));
       REQUIRE(data.episode_of_state(p.state) == data.episode_of_state(r.state));
     }
     if (j < buffer.capacity() && j % gofresh::kFillRange != 0) REQUIRE(prefix == 2 * cut_step);
@@ -238,8 +239,8 @@ TEST_CASE("HERu: a uniform negative after every slot", "[relabel][her]") {
   for (Index i = 0; i + 1 < buffer.capacity(); i += 2) {
     const Slot& s = buffer.slot(i);
     const Slot& n = buffer.slot(i + 1);
-    REQUIRE(s.kind != SlotKind::kNegativeAction);
-    REQUIRE(n.kind == SlotKind::kNegativeAction);
+    REQUIRE(s.kind != gofresh::HindsightSlot::kNegativeAction);
+    REQUIRE(n.kind == gofresh::HindsightSlot::kNegativeAction);
     REQUIRE(n.state == s.state);
     REQUIRE(n.goal == s.goal);
     REQUIRE(n.reward == 0.f);
@@ -270,12 +271,12 @@ TEST_CASE("Actionable Models: chained critic values and policy negatives", "[rel
     const auto a = buffer.action(i);
     const auto obs = data.observation(s.state);
     const auto goal = data.observation(s.goal);
-    if (s.kind == SlotKind::kRandomGoal) {
+    if (s.kind == gofresh::HindsightSlot::kRandomGoal) {
       ++chained;
       REQUIRE(s.reward == Approx(obs(0) + 10.f * a[1] - goal(1)));
       REQUIRE(s.done);
     }
-    if (s.kind == SlotKind::kNegativeAction) {
+    if (s.kind == gofresh::HindsightSlot::kNegativeAction) {
       ++negatives;
       REQUIRE(a[0] == Approx(obs(0) * 0.01f));
       REQUIRE(a[1] == Approx(goal(1) * 0.01f));
@@ -378,7 +379,7 @@ TEST_CASE("GO-FRESH: the memory on a user storage gives the same graph and rewar
     REQUIRE(x.goal == y.goal);
     REQUIRE(x.kind == y.kind);
     REQUIRE(x.reward == y.reward);
-    edge_slots += x.kind == SlotKind::kEdge;
+    edge_slots += x.kind == gofresh::GoFreshSlot::kEdge;
   }
   CHECK(edge_slots > 100);
 

@@ -1,5 +1,6 @@
 /// @file
-/// The gofresh binary file container: versioned, checksummed, written atomically.
+/// The gofresh binary file container: versioned, checksummed, written atomically (plain file
+/// reads and writes are in file.hpp, Rng states in rng_io.hpp).
 ///
 /// Layout (little-endian), container version 2:
 ///
@@ -30,15 +31,8 @@
 
 #include "gofresh/core/checksum.hpp"
 #include "gofresh/core/config.hpp"
-#include "gofresh/core/random.hpp"
+#include "gofresh/core/file.hpp"
 #include "gofresh/core/types.hpp"
-
-#if defined(__unix__) || defined(__APPLE__)
-#include <signal.h>
-#include <unistd.h>
-
-#include <cerrno>
-#endif
 
 namespace gofresh {
 
@@ -100,11 +94,6 @@ class ByteWriter {
     write<std::int64_t>(dense.rows());
     write<std::int64_t>(dense.cols());
     write_array(dense.data(), static_cast<std::size_t>(dense.size()));
-  }
-
-  /// Appends an engine state.
-  void write_rng(const Rng& rng) {
-    for (const auto word : rng.state()) write(word);
   }
 
   [[nodiscard]] const std::string& bytes() const noexcept { return bytes_; }
@@ -172,16 +161,6 @@ class ByteReader {
     out = std::move(m);
   }
 
-  /// Reads an engine state.
-  [[nodiscard]] Rng read_rng(std::string_view field) {
-    Rng::state_type s;
-    for (auto& word : s) word = read<std::uint64_t>(field);
-    Rng rng;
-    if (s == Rng::state_type{}) fail(field, "all-zero engine state");
-    rng.set_state(s);
-    return rng;
-  }
-
   /// @throws IoError unless every byte was consumed.
   void expect_end() const {
     if (remaining() != 0) fail("end of payload", cat(remaining(), " unexpected trailing bytes"));
@@ -206,86 +185,6 @@ class ByteReader {
   std::string bytes_;
   std::size_t pos_ = 0;
 };
-
-/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed, then renamed.
-/// @throws IoError naming the path on any failure; the target is then left untouched.
-inline void write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
-  namespace fs = std::filesystem;
-  const fs::path tmp = path.string() + ".tmp-" +
-                       std::to_string(
-#if defined(__unix__) || defined(__APPLE__)
-                           ::getpid()
-#else
-                           0
-#endif
-                       );
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr)
-    throw IoError(cat(path.string(), ": cannot open '", tmp.string(), "' for writing"));
-  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  ok = std::fflush(f) == 0 && ok;
-#if defined(__unix__) || defined(__APPLE__)
-  ok = ::fsync(fileno(f)) == 0 && ok;
-#endif
-  ok = std::fclose(f) == 0 && ok;
-  std::error_code ec;
-  if (ok) fs::rename(tmp, path, ec);
-  if (!ok || ec) {
-    fs::remove(tmp, ec);
-    throw IoError(cat(path.string(), ": write failed"));
-  }
-}
-
-/// Reads a whole file into memory.
-/// @throws IoError naming the path if it cannot be read.
-[[nodiscard]] inline std::string read_file(const std::filesystem::path& path) {
-  // Regular files only: a directory reads as a 2^63-byte file and a FIFO blocks forever.
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status))
-    throw IoError(cat(path.string(), ": cannot open for reading (no such file)"));
-  if (!std::filesystem::is_regular_file(status))
-    throw IoError(cat(path.string(), ": not a regular file"));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(cat(path.string(), ": cannot open for reading"));
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size < 0) throw IoError(cat(path.string(), ": cannot determine file size"));
-  std::string bytes;
-  try {
-    bytes.resize(static_cast<std::size_t>(size));
-  } catch (const std::bad_alloc&) {
-    throw IoError(
-        cat(path.string(), ": out of memory for its ", static_cast<long long>(size), " bytes"));
-  }
-  in.seekg(0);
-  in.read(bytes.data(), size);
-  if (!in) throw IoError(cat(path.string(), ": read failed"));
-  return bytes;
-}
-
-/// Removes the temporary files `NAME.tmp-PID` that write_file_atomic left in `dir` when its
-/// process died mid-write (PID no longer running); returns how many. Files of live processes
-/// stay. Only where process ids can be checked (POSIX); elsewhere nothing is removed.
-inline Index remove_stale_temporaries(const std::filesystem::path& dir) {
-  Index removed = 0;
-#if defined(__unix__) || defined(__APPLE__)
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    const auto at = name.rfind(".tmp-");
-    if (at == std::string::npos || !entry.is_regular_file(ec)) continue;
-    const std::string pid = name.substr(at + 5);
-    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9)
-      continue;
-    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;
-    if (std::filesystem::remove(entry.path(), ec)) ++removed;
-  }
-#else
-  (void)dir;
-#endif
-  return removed;
-}
 
 /// Writes a payload of the given kind and version as a gofresh archive (see the file comment).
 /// @throws std::invalid_argument for a label over kMaxArchiveLabel bytes.

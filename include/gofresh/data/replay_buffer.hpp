@@ -14,17 +14,11 @@
 
 namespace gofresh {
 
-/// Where a slot came from (for diagnostics and tests).
+/// Where a slot came from, for diagnostics and tests: a tag that each relabeler defines for its
+/// own slots (GoFreshSlot, HindsightSlot, OracleSlot). kMain, 0, is a sampled transition with
+/// a sampled goal; what other values mean is up to the relabeler that wrote the buffer.
 enum class SlotKind : std::uint8_t {
-  kMain,            ///< GO-FRESH: the sampled transition with the sampled goal
-  kSubgoal,         ///< GO-FRESH: same transition, a path node as goal
-  kEdge,            ///< GO-FRESH: a dataset transition behind a path edge, original goal
-  kRandomGoal,      ///< HER family: the transition with a random dataset goal (terminal)
-  kHindsight,       ///< HER family: the transition with its own next state as goal, reward 1
-  kPrefixToCut,     ///< HER family: an earlier transition toward the cut's next state
-  kPrefixToRandom,  ///< HER family: an earlier transition toward the random goal
-  kNegativeAction,  ///< HERu / AM: a copy of the previous slot with a negative action
-  kOracle,          ///< oracle rewards
+  kMain = 0,  ///< the sampled transition with the sampled goal
 };
 
 /// One goal-conditioned transition (s, a, g, r, s', done). States and goals are dataset state
@@ -145,6 +139,17 @@ class SlotWriter {
     std::copy(action.begin(), action.end(), out.begin());
     ++next_;
     return true;
+  }
+
+  /// Writes a slot whose action the caller fills in: returns the slot's action (zeros), or an
+  /// empty span (and writes nothing) when full.
+  [[nodiscard]] std::span<float> write_for_action(const Slot& s) {
+    if (full()) return {};
+    buffer_->slot(next_) = s;
+    auto out = buffer_->action(next_);
+    std::fill(out.begin(), out.end(), 0.f);
+    ++next_;
+    return out;
   }
 
   /// Index of the next slot to be written.

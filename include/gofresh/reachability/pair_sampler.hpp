@@ -19,7 +19,8 @@ struct PairSamplerConfig {
   Index tau_reach = 5;         ///< "reachable" means within this many environment steps
   double neg_ratio = 0.5;      ///< probability that a pair is negative
   double in_traj_ratio = 0.5;  ///< probability that a negative comes from the same episode
-  bool symmetric = false;      ///< undirected ablation: the window extends tau_reach backward
+  bool directed = true;        ///< false: the undirected ablation, the window also extends
+                               ///< tau_reach backward
   double valid_ratio = 0.05;   ///< the last int(E * valid_ratio) episodes are for validation
 };
 
@@ -29,7 +30,7 @@ void for_each_field(const PairSamplerConfig& c, F&& f) {
   f("tau_reach", c.tau_reach);
   f("neg_ratio", c.neg_ratio);
   f("in_traj_ratio", c.in_traj_ratio);
-  f("symmetric", c.symmetric);
+  f("directed", c.directed);
   f("valid_ratio", c.valid_ratio);
 }
 
@@ -50,11 +51,11 @@ struct StatePair {
 /// 2. an episode of the split uniformly, a state i1 uniformly over all its T + 1 states;
 /// 3. positives, and negatives with probability in_traj_ratio, stay in that episode; other
 ///    negatives take a uniformly random episode of the split (possibly the same one);
-/// 4. the positive window is [i1, min(i1 + tau, T)] ([max(0, i1 - tau), ...] if symmetric);
+/// 4. the positive window is [i1, min(i1 + tau, T)] ([max(0, i1 - tau), ...] if undirected);
 ///    positives take i2 uniformly in the window (i2 = i1 included); in-episode negatives take
 ///    i2 uniformly outside it (so every earlier state is a negative in the directed case);
 ///    cross-episode negatives take i2 uniformly over the other episode;
-/// 5. symmetric only: the pair is swapped with probability 1/2.
+/// 5. undirected only: the pair is swapped with probability 1/2.
 ///
 /// Differences from the reference, on purpose: its episode draw never picks the last episode
 /// of a split (an off-by-one, its section 6); here every episode can be drawn. Its in-episode
@@ -82,7 +83,7 @@ class PairSampler {
     GOFRESH_EXPECTS(train_end_ >= 1, cat("PairSampler: valid_ratio ", config.valid_ratio,
                                          " leaves no training episode out of ", episodes));
     // Every state needs a state outside its window: T + 1 > window size.
-    const Index window = config.symmetric ? 2 * config.tau_reach + 1 : config.tau_reach + 1;
+    const Index window = !config.directed ? 2 * config.tau_reach + 1 : config.tau_reach + 1;
     for (Index e = 0; e < episodes; ++e)
       GOFRESH_EXPECTS(data.episode_length(e) + 1 > window,
                       cat("PairSampler: episode ", e, " has ", data.episode_length(e) + 1,
@@ -109,7 +110,7 @@ class PairSampler {
     const Index i1 = uniform_int(rng, 0, last1);
     const bool in_traj = pos || uniform01(rng) < config_.in_traj_ratio;
     const Index e2 = in_traj ? e1 : uniform_int(rng, lo, hi - 1);
-    const Index low = config_.symmetric ? std::max<Index>(0, i1 - config_.tau_reach) : i1;
+    const Index low = !config_.directed ? std::max<Index>(0, i1 - config_.tau_reach) : i1;
     const Index high = std::min(i1 + config_.tau_reach, last1);
     Index i2;
     if (pos) {
@@ -123,7 +124,7 @@ class PairSampler {
       i2 = uniform_int(rng, 0, data_->episode_length(e2));
     }
     StatePair pair{data_->state_index(e1, i1), data_->state_index(e2, i2), pos};
-    if (config_.symmetric && uniform01(rng) < 0.5) std::swap(pair.from, pair.to);
+    if (!config_.directed && uniform01(rng) < 0.5) std::swap(pair.from, pair.to);
     return pair;
   }
 

@@ -49,13 +49,17 @@ void for_each_slot_batch(const ReplayBuffer& buffer, SlotKind kind, Body&& body)
 /// (its section 6, bug 1), so its AM runs with uniform negatives; this is the paper's method.
 template <class Policy>
 struct PolicyNegativeActions {
+  static constexpr bool kEnabled = true;
   Policy policy;
+
+  /// The actions come in finish(): the copies keep zeros until then.
+  void draw(Rng&, std::span<float>) const {}
 
   void finish(ReplayBuffer& buffer) {
     const Index act_dim = buffer.act_dim();
     Matrix<float> actions;
     detail::for_each_slot_batch(
-        buffer, SlotKind::kNegativeAction,
+        buffer, HindsightSlot::kNegativeAction,
         [&](std::span<const Index> slots, const Matrix<float>& obs, const Matrix<float>& goal) {
           const auto n = static_cast<Index>(slots.size());
           policy(obs, goal, actions);
@@ -84,7 +88,7 @@ struct CriticGoalChaining {
     Matrix<float> act;
     RowVector<float> q;
     detail::for_each_slot_batch(
-        buffer, SlotKind::kRandomGoal,
+        buffer, HindsightSlot::kRandomGoal,
         [&](std::span<const Index> slots, const Matrix<float>& obs, const Matrix<float>& goal) {
           const auto n = static_cast<Index>(slots.size());
           act.resize(act_dim, n);

@@ -25,6 +25,13 @@ enum class GoFreshReward {
   kRNetLogit,     ///< the raw logit rho (reference "rnet")
 };
 
+/// The kinds of slot GoFreshRelabeler writes.
+struct GoFreshSlot {
+  static constexpr SlotKind kMain = SlotKind::kMain;  ///< the transition, the sampled goal
+  static constexpr SlotKind kSubgoal{1};              ///< the same transition, a path node as goal
+  static constexpr SlotKind kEdge{2};  ///< a transition behind a path edge, original goal
+};
+
 /// GO-FRESH relabeling settings; defaults are the reference's maze ("ours") values.
 struct GoFreshConfig {
   GoFreshReward reward = GoFreshReward::kGraphAndRNet;
@@ -95,14 +102,15 @@ class GoFreshRelabeler {
     const auto hops = [&](Vertex a, Vertex b) {
       return static_cast<float>(graph_->paths.hops(a, b));
     };
-    if (!writer.write({s, s + 1, g, use_graph ? hops(from, to) : 0.f, false, SlotKind::kMain}, t))
+    if (!writer.write({s, s + 1, g, use_graph ? hops(from, to) : 0.f, false, GoFreshSlot::kMain},
+                      t))
       return;
     if (!use_graph || !(config_.subgoals || config_.edges)) return;
     const std::vector<Vertex> path = graph_->paths.path(from, to);
     if (config_.subgoals)
       for (const Vertex m : path) {
         const std::int64_t goal = graph_->graph.node(m).state;
-        if (!writer.write({s, s + 1, goal, hops(from, m), false, SlotKind::kSubgoal}, t)) return;
+        if (!writer.write({s, s + 1, goal, hops(from, m), false, GoFreshSlot::kSubgoal}, t)) return;
       }
     if (config_.edges) {
       for (std::size_t j = 0; j + 1 < path.size(); ++j) {
@@ -111,7 +119,7 @@ class GoFreshRelabeler {
         const std::int64_t e = behind[static_cast<std::size_t>(
             uniform_int(rng, 0, static_cast<Index>(behind.size()) - 1))];
         const std::int64_t es = data_->transition_state(e);
-        if (!writer.write({es, es + 1, g, hops(path[j + 1], to), false, SlotKind::kEdge}, e))
+        if (!writer.write({es, es + 1, g, hops(path[j + 1], to), false, GoFreshSlot::kEdge}, e))
           return;
       }
     }

@@ -3,26 +3,57 @@
 /// Algorithm 3; reference section 2.13), and the machinery Actionable Models builds on.
 #pragma once
 
-#include <array>
+#include <concepts>
 #include <span>
-#include <type_traits>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
+#include "gofresh/core/random.hpp"
 #include "gofresh/relabel/concepts.hpp"
 
 namespace gofresh {
 
+/// The kinds of slot the hindsight relabelers (HER, HERu, Actionable Models) write.
+struct HindsightSlot {
+  static constexpr SlotKind kRandomGoal{1};      ///< the transition, a random goal (terminal)
+  static constexpr SlotKind kHindsight{2};       ///< the transition, its next state as goal
+  static constexpr SlotKind kPrefixToCut{3};     ///< an earlier transition, the cut's next state
+  static constexpr SlotKind kPrefixToRandom{4};  ///< an earlier transition, the random goal
+  static constexpr SlotKind kNegativeAction{5};  ///< a copy of the previous slot, negative action
+};
+
+/// How a hindsight relabeler makes the negative copy of each slot it writes.
+///
+/// `kEnabled` says whether there are negative copies at all. `draw(rng, action)` fills a copy's
+/// action (zeros on entry) when the slot is written; a policy whose actions come in a batch
+/// leaves them and fills the HindsightSlot::kNegativeAction slots in its `finish(buffer)`.
+///
+/// Semantic requirements: `draw` is const and thread-safe and depends on `rng` alone (fills are
+/// deterministic per seed).
+template <class N>
+concept NegativeActions = requires(const N& n, Rng& rng, std::span<float> action) {
+  { N::kEnabled } -> std::convertible_to<bool>;
+  n.draw(rng, action);
+};
+
 /// No negative actions (HER).
-struct NoNegativeActions {};
+struct NoNegativeActions {
+  static constexpr bool kEnabled = false;
+  void draw(Rng&, std::span<float>) const {}
+};
 
 /// After every relabeled slot, a copy with an action drawn uniformly from the action box,
 /// reward 0 and a terminal flag (HERu).
 struct UniformNegativeActions {
+  static constexpr bool kEnabled = true;
   float low = -1.f;
   float high = 1.f;
+  void draw(Rng& rng, std::span<float> action) const {
+    for (float& a : action) a = uniform(rng, low, high);
+  }
 };
+static_assert(NegativeActions<NoNegativeActions> && NegativeActions<UniformNegativeActions>);
 
 /// No goal chaining: random-goal transitions keep reward 0.
 struct NoGoalChaining {};
@@ -49,7 +80,7 @@ void for_each_field(const HindsightConfig& c, F&& f) {
 ///    (s_j, a_j, s_j+1, goal s_i+1) and (s_j, a_j, s_j+1, g), reward 0, not terminal.
 /// With negative actions, each slot above is followed by a copy with a negative action,
 /// reward 0 and terminal.
-template <class Negatives, class Chaining>
+template <NegativeActions Negatives, class Chaining>
 class HindsightRelabeler {
  public:
   /// @throws std::invalid_argument for an empty dataset.
@@ -60,11 +91,7 @@ class HindsightRelabeler {
         negatives_(std::move(negatives)),
         chaining_(std::move(chaining)) {
     GOFRESH_EXPECTS(!data.empty(), "HindsightRelabeler: the dataset has no episodes");
-    GOFRESH_EXPECTS(data.act_dim() <= kMaxActDim, cat("HindsightRelabeler: action size ",
-                                                      data.act_dim(), " exceeds ", kMaxActDim));
   }
-
-  static constexpr Index kMaxActDim = 64;
 
   void sample(Rng& rng, SlotWriter& writer) const {
     const Index e = uniform_int(rng, 0, data_->num_episodes() - 1);
@@ -73,13 +100,15 @@ class HindsightRelabeler {
     const std::int64_t t = data_->transition_index(e, i);
     const std::int64_t s = data_->state_index(e, i);
     const auto hindsight = static_cast<float>(config_.reward_scale);
-    if (!put(rng, writer, {s, s + 1, g, 0.f, true, SlotKind::kRandomGoal}, t)) return;
-    if (!put(rng, writer, {s, s + 1, s + 1, hindsight, true, SlotKind::kHindsight}, t)) return;
+    if (!put(rng, writer, {s, s + 1, g, 0.f, true, HindsightSlot::kRandomGoal}, t)) return;
+    if (!put(rng, writer, {s, s + 1, s + 1, hindsight, true, HindsightSlot::kHindsight}, t)) return;
     for (Index j = 0; j < i; ++j) {
       const std::int64_t sj = data_->state_index(e, j);
       const std::int64_t tj = data_->transition_index(e, j);
-      if (!put(rng, writer, {sj, sj + 1, s + 1, 0.f, false, SlotKind::kPrefixToCut}, tj)) return;
-      if (!put(rng, writer, {sj, sj + 1, g, 0.f, false, SlotKind::kPrefixToRandom}, tj)) return;
+      if (!put(rng, writer, {sj, sj + 1, s + 1, 0.f, false, HindsightSlot::kPrefixToCut}, tj))
+        return;
+      if (!put(rng, writer, {sj, sj + 1, g, 0.f, false, HindsightSlot::kPrefixToRandom}, tj))
+        return;
     }
   }
 
@@ -97,21 +126,17 @@ class HindsightRelabeler {
   // Writes a slot and, with negative actions, its negative copy.
   bool put(Rng& rng, SlotWriter& writer, const Slot& slot, std::int64_t transition) const {
     if (!writer.write(slot, transition)) return false;
-    if constexpr (std::is_same_v<Negatives, NoNegativeActions>) {
+    if constexpr (!Negatives::kEnabled) {
       return true;
     } else {
       Slot negative = slot;
       negative.reward = 0.f;
       negative.done = true;
-      negative.kind = SlotKind::kNegativeAction;
-      std::array<float, kMaxActDim> action{};
-      const Index a = data_->act_dim();
-      // Policy negatives keep zeros here; their actions come in finish().
-      if constexpr (std::is_same_v<Negatives, UniformNegativeActions>)
-        for (Index k = 0; k < a; ++k)
-          action[static_cast<std::size_t>(k)] = uniform(rng, negatives_.low, negatives_.high);
-      return writer.write(negative,
-                          std::span<const float>(action.data(), static_cast<std::size_t>(a)));
+      negative.kind = HindsightSlot::kNegativeAction;
+      const std::span<float> action = writer.write_for_action(negative);
+      if (action.empty()) return false;
+      negatives_.draw(rng, action);
+      return true;
     }
   }
 

@@ -42,7 +42,7 @@ class OracleRelabeler {
     else
       d = static_cast<double>(distance_(static_cast<Index>(s + 1), static_cast<Index>(g)));
     const double r = kind_ == OracleReward::kDense ? -d : (d < threshold_ ? 0.0 : -1.0);
-    writer.write({s, s + 1, g, static_cast<float>(scale_ * r), false, SlotKind::kOracle}, t);
+    writer.write({s, s + 1, g, static_cast<float>(scale_ * r), false, SlotKind::kMain}, t);
   }
 
   void finish(ReplayBuffer&) {}

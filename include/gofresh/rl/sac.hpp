@@ -13,6 +13,7 @@
 #include "gofresh/core/fields.hpp"
 #include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/random.hpp"
+#include "gofresh/core/rng_io.hpp"
 #include "gofresh/data/replay_buffer.hpp"
 #include "gofresh/nn/adam.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
@@ -260,7 +261,7 @@ class SAC {
     critic_opt_.save(out);
     out.write_matrix(log_alpha_);
     alpha_opt_.save(out);
-    out.write_rng(rng_);
+    write_rng(out, rng_);
   }
 
   /// Restores what save() wrote into an agent built with the same architecture. On error the
@@ -276,7 +277,7 @@ class SAC {
     critic_opt_.load(in);
     in.read_matrix_into(log_alpha_, "sac.log_alpha");
     alpha_opt_.load(in);
-    rng_ = in.read_rng("sac.rng");
+    rng_ = read_rng(in, "sac.rng");
     updates_ = updates;
   }
 
