@@ -33,7 +33,7 @@ inline const FoldedRNet<float>& maze_rnet() {
   static const FoldedRNet<float> folded = [] {
     const auto& data = umaze_dataset(300 * 1001);
     Rng rng(1);
-    SiameseRNet<float> net(RNetConfig::maze(), rng);
+    SiameseRNet<float> net(envs::umaze_rnet_config(), rng);
     const PairSampler sampler(data, {.tau_reach = 5});
     (void)train_rnet(net, data, sampler, {.epochs = 5, .train_pairs = 200000, .val_pairs = 0});
     return net.fold();

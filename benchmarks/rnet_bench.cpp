@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <gofresh/core/parallel.hpp>
+#include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/nn/adam.hpp>
 #include <gofresh/reachability/node_query.hpp>
 #include <gofresh/reachability/rnet.hpp>
@@ -20,7 +21,8 @@ using gofresh::RNetConfig;
 using gofresh::RowVector;
 
 RNetConfig config_of(int64_t which) {
-  return which == 0 ? RNetConfig::maze() : RNetConfig::walker();
+  // The maze preset, or the walker's sizes (mujoco::walker_rnet_config()).
+  return which == 0 ? gofresh::envs::umaze_rnet_config() : RNetConfig{24, 15, 128, 128, 3, 4};
 }
 const char* name_of(int64_t which) { return which == 0 ? "maze" : "walker"; }
 

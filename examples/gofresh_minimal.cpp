@@ -26,7 +26,7 @@ int main(int argc, char** argv) try {
 
   // 2. The reachability network: is s' within 5 steps of s? Learned from the trajectories.
   Rng rng(seed);
-  SiameseRNet<float> rnet(RNetConfig::maze(), rng);
+  SiameseRNet<float> rnet(envs::umaze_rnet_config(), rng);
   const PairSampler pairs(data, {.tau_reach = 5});
   const auto history =
       train_rnet(rnet, data, pairs, {.epochs = rnet_epochs, .train_pairs = 250000, .seed = seed});

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
       .program = "pusher",
       .groups_key = "groups",
       .group_label = "goals",
-      .rnet = gofresh::RNetConfig::pusher(),
+      .rnet = gofresh::mujoco::pusher_rnet_config(),
       .tau_reach = 10,
       .preset = preset,
       // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).

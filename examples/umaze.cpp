@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       .program = "umaze",
       .groups_key = "rooms",
       .group_label = "room",
-      .rnet = gofresh::RNetConfig::maze(),
+      .rnet = gofresh::envs::umaze_rnet_config(),
       .tau_reach = 5,
       .preset = preset,
       // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).

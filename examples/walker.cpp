@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       .program = "walker",
       .groups_key = "goals",
       .group_label = "goal",
-      .rnet = gofresh::RNetConfig::walker(),
+      .rnet = gofresh::mujoco::walker_rnet_config(),
       .tau_reach = 2,
       .preset = preset,
       // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).

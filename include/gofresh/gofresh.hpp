@@ -56,6 +56,7 @@
 #include "gofresh/reachability/node_query.hpp"
 #include "gofresh/reachability/pair_sampler.hpp"
 #include "gofresh/reachability/rnet.hpp"
+#include "gofresh/reachability/rnet_config.hpp"
 #include "gofresh/reachability/trainer.hpp"
 
 #include "gofresh/relabel/actionable_models.hpp"

@@ -364,7 +364,7 @@ namespace {
 gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs,
                                        std::uint64_t seed) {
   gofresh::Rng rng(seed);
-  gofresh::SiameseRNet<float> net(gofresh::RNetConfig::maze(), rng);
+  gofresh::SiameseRNet<float> net(gofresh::envs::umaze_rnet_config(), rng);
   const gofresh::PairSampler sampler(data, {.tau_reach = 5});
   const auto history = gofresh::train_rnet(
       net, data, sampler,

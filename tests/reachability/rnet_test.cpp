@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/reachability/node_query.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
@@ -19,6 +20,10 @@ static_assert(gofresh::FastReachabilityModel<gofresh::FoldedRNet<double>>);
 static_assert(!gofresh::ReachabilityModel<SiameseRNet<float>>);  // training form: not const
 
 namespace {
+
+// The maze's preset, and the walker's sizes (its preset lives with the MuJoCo environment).
+RNetConfig maze_config() { return gofresh::envs::umaze_rnet_config(); }
+RNetConfig walker_config() { return {24, 15, 128, 128, 3, 4}; }
 
 // Archetype: the least a type must provide to be a ReachabilityModel.
 struct ReachabilityArchetype {
@@ -50,14 +55,14 @@ void warm_up(SiameseRNet<S>& net, Rng& rng, int steps = 20) {
 
 TEST_CASE("SiameseRNet: architecture sizes follow the reference", "[reachability][rnet]") {
   Rng rng(1);
-  SiameseRNet<float> maze(RNetConfig::maze(), rng);
+  SiameseRNet<float> maze(maze_config(), rng);
   CHECK(maze.encoder().linear(0).in_dim() == 3);
   CHECK(maze.encoder().linear(0).out_dim() == 64);
   CHECK(maze.encoder().linear(2).out_dim() == 16);
   CHECK(maze.comparator().linear(0).in_dim() == 32);
   CHECK(maze.comparator().linear(0).out_dim() == 16);
   CHECK(maze.comparator().linear(1).out_dim() == 1);
-  SiameseRNet<float> walker(RNetConfig::walker(), rng);
+  SiameseRNet<float> walker(walker_config(), rng);
   CHECK(walker.encoder().linear(0).in_dim() == 15);
   CHECK(walker.comparator().num_hidden() == 3);
   CHECK(walker.comparator().linear(0).in_dim() == 256);
@@ -99,7 +104,7 @@ TEST_CASE("SiameseRNet: gradients of the whole network match finite differences"
 
 TEST_CASE("FoldedRNet: fast paths equal the plain eval-mode forward", "[reachability][rnet]") {
   Rng rng(3);
-  for (const auto& config : {RNetConfig::maze(), RNetConfig::walker()}) {
+  for (const auto& config : {maze_config(), walker_config()}) {
     SiameseRNet<float> net(config, rng);
     warm_up(net, rng);
     net.set_training(false);
@@ -146,7 +151,7 @@ TEST_CASE("NodeQuery: the generic path serves a user model", "[reachability][con
 TEST_CASE("RNet: save/load round trip is exact", "[reachability][rnet]") {
   gofresh::test::TempDir dir;
   Rng rng(4);
-  SiameseRNet<float> net(RNetConfig::maze(), rng);
+  SiameseRNet<float> net(maze_config(), rng);
   warm_up(net, rng);
   net.set_training(false);
   gofresh::save_rnet(dir / "rnet.bin", net);

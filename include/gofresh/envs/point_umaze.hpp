@@ -27,8 +27,13 @@
 #include "gofresh/core/types.hpp"
 #include "gofresh/data/collect.hpp"
 #include "gofresh/data/episode_dataset.hpp"
+#include "gofresh/reachability/rnet_config.hpp"
 
 namespace gofresh::envs {
+
+/// The U-maze's RNet (the reference's): encoder 3 -> 64 -> 64 -> 16 on (x, y, ori) of the
+/// 7-D observation; comparator 32 -> 16 -> 1.
+[[nodiscard]] inline RNetConfig umaze_rnet_config() { return {7, 3, 16, 64, 3, 2}; }
 
 /// A 2-D point.
 struct Point2 {

@@ -22,9 +22,13 @@
 #include "gofresh/envs/mujoco/handles.hpp"
 #include "gofresh/envs/mujoco/pusher_goals.hpp"
 #include "gofresh/io/csv.hpp"
+#include "gofresh/reachability/rnet_config.hpp"
 #include "gofresh/rl/concepts.hpp"
 
 namespace gofresh::mujoco {
+
+/// The pusher's RNet (the reference's): encoder 4 -> 64 -> 64 -> 16; comparator 32 -> 16 -> 1.
+[[nodiscard]] inline RNetConfig pusher_rnet_config() { return {4, 4, 16, 64, 3, 2}; }
 
 /// The pusher's MJCF. The hand is a mocap body (a thin vertical cylinder, like the Sawyer's
 /// claw) that the environment moves kinematically; the puck (radius 0.04, half-height 0.015,

@@ -22,9 +22,14 @@
 #include "gofresh/data/collect.hpp"
 #include "gofresh/envs/mujoco/handles.hpp"
 #include "gofresh/io/csv.hpp"
+#include "gofresh/reachability/rnet_config.hpp"
 #include "gofresh/rl/concepts.hpp"
 
 namespace gofresh::mujoco {
+
+/// The walker's RNet (the reference's): encoder on 15 of the 24 dims, 15 -> 128 -> 128 -> 128;
+/// comparator 256 -> 128 -> 128 -> 128 -> 1.
+[[nodiscard]] inline RNetConfig walker_rnet_config() { return {24, 15, 128, 128, 3, 4}; }
 
 /// The walker's MJCF, written from the control suite model's facts: a torso on two slides and a
 /// hinge, two legs of thigh, leg and foot capsules, six motors. Bodies collide with the floor
