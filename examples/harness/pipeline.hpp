@@ -253,11 +253,19 @@ struct PipelineOptions {
   std::string out;
   std::string stop_after = "policy";
   std::string planner = "none";
+  Index planner_lookahead = 1;
   bool eval_only = false;
   CLI::App* compare = nullptr;
   std::vector<std::string> compare_files;
   std::string picture;
 };
+
+/// The evaluation's planner as results name it: "none", "graph", or "graph-L<k>" for a
+/// lookahead of k hops.
+inline std::string planner_label(const PipelineOptions& o) {
+  if (o.planner != "graph") return "none";
+  return o.planner_lookahead == 1 ? "graph" : cat("graph-L", o.planner_lookahead);
+}
 
 /// Adds the pipeline's options and its `compare` subcommand to `app`.
 inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::string& goals_help) {
@@ -293,6 +301,10 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "evaluation: condition the policy on the goal itself (none) or on waypoints of "
                  "the graph memory (graph)")
       ->check(CLI::IsMember({"none", "graph"}));
+  app.add_option("--planner-lookahead", o.planner_lookahead,
+                 "evaluation with --planner graph: hops along the path to the waypoint (default "
+                 "1, the next node)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--eval-only", o.eval_only,
                "evaluate the method's trained policy (its checkpoint) without training; writes "
                "OUT/<method>/eval-<planner>.json");
@@ -379,7 +391,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
   const fs::path method_dir = out / o.method;
   const fs::path results_path = o.stop_after != "policy" ? out / "results.json"
-                                : o.eval_only ? method_dir / ("eval-" + o.planner + ".json")
+                                : o.eval_only ? method_dir / ("eval-" + planner_label(o) + ".json")
                                               : method_dir / "results.json";
   const bool plan = o.planner == "graph";
   // One run at a time writes a directory of results (the shared RNet and graph files are
@@ -484,8 +496,9 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
 
   // Stage 4: offline SAC on relabeled data, then evaluation.
   const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
-  const GraphPlanner<FoldedRNet<float>> planner(graph, folded,
-                                                {.nearest_candidates = p.graph.nearest_candidates});
+  const GraphPlanner<FoldedRNet<float>> planner(
+      graph, folded,
+      {.nearest_candidates = p.graph.nearest_candidates, .lookahead = o.planner_lookahead});
   if (plan && spec.planner_pictures)
     run.with_policy = [&](const BatchPolicy& policy) {
       spec.planner_pictures(method_dir, planner, policy, results);

@@ -317,7 +317,12 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
         return Matrix<float>(agent.act(obs, goal));
       });
   });
-  if (out.contains("eval")) out["eval"]["planner"] = planner != nullptr ? "graph" : "none";
+  if (out.contains("eval")) {
+    const Index lookahead = planner != nullptr ? planner->config().lookahead : 0;
+    out["eval"]["planner"] = lookahead == 0   ? std::string("none")
+                             : lookahead == 1 ? std::string("graph")
+                                              : cat("graph-L", lookahead);
+  }
   out["policy"] = {
       {"method", method_name(method)},
       {"settings", settings_json(settings)},

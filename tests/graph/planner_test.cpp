@@ -82,6 +82,24 @@ TEST_CASE("GraphPlanner: waypoints follow the path and advance when within reach
   CHECK(same(planner.goal_for(ep, point(26, 0)), point(27, 0)));
 }
 
+TEST_CASE("GraphPlanner: a lookahead of L hops hands out the node L hops along the path",
+          "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model, {.lookahead = 3});
+  auto ep = planner.start(point(27, 0));
+  CHECK(same(planner.goal_for(ep, point(0, 0)), point(9, 0)));  // node 3
+  CHECK(same(planner.goal_for(ep, point(4, 0)), point(9, 0)));  // held
+  // Within reach of node 3: on to node 6, 3 hops beyond it.
+  CHECK(same(planner.goal_for(ep, point(8, 0)), point(18, 0)));
+  CHECK(ep.waypoint == 6);
+  // At node 7 the goal's node is 2 hops away, within the lookahead: the goal itself.
+  CHECK(same(planner.goal_for(ep, point(21, 0)), point(27, 0)));
+  CHECK(ep.waypoint == -1);
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.lookahead = 0}),
+                    Catch::Matchers::Contains("lookahead"));
+}
+
 TEST_CASE("GraphPlanner: a goal the graph cannot reach is handed to the policy",
           "[graph][planner]") {
   // Two chains with no link between them.

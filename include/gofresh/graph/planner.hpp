@@ -28,6 +28,9 @@ struct GraphPlannerConfig {
   /// A waypoint or the goal is within reach of the state when R(state -> it) exceeds this logit
   /// (0: sigmoid 0.5, the reachability network's own decision).
   double reach_logit = 0.0;
+  /// How many hops along the path the waypoint lies: 1 is the next node (the rule of Search on
+  /// the Replay Buffer); more hands the policy sub-goals as far as it was trained to reach.
+  Index lookahead = 1;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -36,6 +39,8 @@ struct GraphPlannerConfig {
         cat("GraphPlannerConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
     GOFRESH_EXPECTS(std::isfinite(reach_logit),
                     cat("GraphPlannerConfig: reach_logit must be finite, got ", reach_logit));
+    GOFRESH_EXPECTS(lookahead >= 1,
+                    cat("GraphPlannerConfig: lookahead must be >= 1, got ", lookahead));
   }
 };
 
@@ -52,14 +57,14 @@ struct PlannerEpisode {
 /// a node of the graph memory on the shortest path to the goal, or the goal itself once it is
 /// near.
 ///
-/// The rule, for a state s and the episode's goal g with g_node = NN_in(g):
-/// - if R(s -> g) exceeds `reach_logit`, or NN_out(s) is at most one hop from g_node, or g_node
+/// The rule, for a state s and the episode's goal g with g_node = NN_in(g), and L = `lookahead`:
+/// - if R(s -> g) exceeds `reach_logit`, or NN_out(s) is at most L hops from g_node, or g_node
 ///   cannot be reached from NN_out(s) in the graph: the goal itself (the policy on its own);
-/// - otherwise the episode's waypoint, chosen as the next node on the shortest path from
-///   NN_out(s) to g_node, and chosen afresh when the state's node is already closer to the goal
-///   than the waypoint (the policy overshot, or was pushed back); a waypoint within reach
-///   (R(s -> waypoint) > `reach_logit`) is passed for the next one along the path, and
-///   reaching g_node's predecessor hands over to the goal.
+/// - otherwise the episode's waypoint, chosen as the node L hops along the shortest path from
+///   NN_out(s) to g_node (L = 1: the next node), and chosen afresh when the state's node is
+///   already closer to the goal than the waypoint (the policy overshot, or was pushed back); a
+///   waypoint within reach (R(s -> waypoint) > `reach_logit`) is passed for the node L hops
+///   beyond it, and a waypoint that reaches g_node hands over to the goal.
 ///
 /// It keeps per-episode state (PlannerEpisode: the waypoint), not a stateless query: nearest
 /// nodes of consecutive states flicker between neighbouring nodes, and a waypoint chosen afresh
@@ -148,17 +153,23 @@ class GraphPlanner {
     const auto& paths = graph_->paths;
     const Vertex here = node_of(e, Direction::kOut, scratch);
     const Vertex g = ep.goal_node;
-    if (!paths.reachable(here, g) || paths.hops(here, g) <= 1 || within_reach(e, ep.goal_emb)) {
+    if (!paths.reachable(here, g) || paths.hops(here, g) <= config_.lookahead ||
+        within_reach(e, ep.goal_emb)) {
       ep.waypoint = -1;
       return ep.goal;
     }
+    // `lookahead` hops from v toward g (g itself if it is nearer).
+    const auto ahead = [&](Vertex v) {
+      for (Index k = 0; k < config_.lookahead && v != g; ++k) v = paths.next_hop(v, g);
+      return v;
+    };
     if (ep.waypoint < 0 || !paths.reachable(ep.waypoint, g) ||
         paths.hops(here, g) < paths.hops(ep.waypoint, g)) {
-      ep.waypoint = paths.next_hop(here, g);
+      ep.waypoint = ahead(here);
       ++ep.replans;
     }
     while (ep.waypoint != g && within_reach(e, graph_->graph.node(ep.waypoint).embedding))
-      ep.waypoint = paths.next_hop(ep.waypoint, g);
+      ep.waypoint = ahead(ep.waypoint);
     if (ep.waypoint == g) {
       ep.waypoint = -1;
       return ep.goal;
