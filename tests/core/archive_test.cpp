@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <gofresh/core/archive.hpp>
-#include <gofresh/core/rng_io.hpp>
 #include <gofresh/core/checksum.hpp>
+#include <gofresh/core/rng_io.hpp>
 
 #include "support/temp_dir.hpp"
 
