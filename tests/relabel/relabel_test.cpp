@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <map>
+#include <span>
 #include <type_traits>
 
 #include "support/temp_dir.hpp"
@@ -228,6 +229,37 @@ TEST_CASE("HER: one reward-1 transition per cut, prefixes toward the cut and the
   for (Index i = 0; i < buffer.capacity(); ++i) ones += buffer.slot(i).reward == 1.f ? 1 : 0;
   CHECK(ones == cuts);  // exactly one reward-1 slot per cut
   CHECK(cuts > 50);
+}
+
+// A user's negative-action policy: the NegativeActions concept's two hooks, any action size.
+struct MirroredNegatives {
+  static constexpr bool kEnabled = true;
+  void draw(gofresh::Rng&, std::span<float> action) const {
+    for (std::size_t j = 0; j < action.size(); ++j) action[j] = j % 2 == 0 ? 1.f : -1.f;
+  }
+};
+static_assert(gofresh::NegativeActions<MirroredNegatives>);
+
+TEST_CASE("HindsightRelabeler: a user's negative actions plug in, of any action size",
+          "[relabel][her][concepts]") {
+  // 100-D actions: more than any fixed-size scratch would hold.
+  gofresh::EpisodeDataset data(2, 100);
+  for (int e = 0; e < 5; ++e)
+    data.add_episode(Matrix<float>::Random(2, 11), Matrix<float>::Random(100, 10));
+  gofresh::HindsightRelabeler<MirroredNegatives, gofresh::NoGoalChaining> r(data, {});
+  ReplayBuffer buffer(data, 400);
+  gofresh::Rng rng(3);
+  gofresh::fill(r, buffer, rng);
+  Index negatives = 0;
+  for (Index i = 0; i < buffer.capacity(); ++i) {
+    if (buffer.slot(i).kind != gofresh::HindsightSlot::kNegativeAction) continue;
+    ++negatives;
+    const auto a = buffer.action(i);
+    REQUIRE(a.size() == 100);
+    CHECK(a[0] == 1.f);
+    CHECK(a[99] == -1.f);
+  }
+  CHECK(negatives == buffer.capacity() / 2);
 }
 
 TEST_CASE("HERu: a uniform negative after every slot", "[relabel][her]") {
