@@ -260,13 +260,6 @@ struct PipelineOptions {
   std::string picture;
 };
 
-/// The evaluation's planner as results name it: "none", "graph", or "graph-L<k>" for a
-/// lookahead of k hops.
-inline std::string planner_label(const PipelineOptions& o) {
-  if (o.planner != "graph") return "none";
-  return o.planner_lookahead == 1 ? "graph" : cat("graph-L", o.planner_lookahead);
-}
-
 /// Adds the pipeline's options and its `compare` subcommand to `app`.
 inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::string& goals_help) {
   app.add_option("--method", o.method, "policy learning method")
@@ -390,9 +383,12 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   results["config"]["nearest_candidates"] = p.graph.nearest_candidates;
   results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
   const fs::path method_dir = out / o.method;
-  const fs::path results_path = o.stop_after != "policy" ? out / "results.json"
-                                : o.eval_only ? method_dir / ("eval-" + planner_label(o) + ".json")
-                                              : method_dir / "results.json";
+  const fs::path results_path =
+      o.stop_after != "policy" ? out / "results.json"
+      : o.eval_only
+          ? method_dir /
+                ("eval-" + planner_label(o.planner == "graph" ? o.planner_lookahead : 0) + ".json")
+          : method_dir / "results.json";
   const bool plan = o.planner == "graph";
   // One run at a time writes a directory of results (the shared RNet and graph files are
   // written atomically and carry their keys, so runs of other methods may share OUT).

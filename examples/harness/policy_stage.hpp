@@ -31,6 +31,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 /// The methods of the paper's comparison and ablations.
+/// The evaluation's planner as results name it: "none" (lookahead 0: no planner), "graph"
+/// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops.
+inline std::string planner_label(Index lookahead) {
+  if (lookahead <= 0) return "none";
+  return lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
+}
+
 /// kOracle is an upper bound, not a method of the paper: SAC with GO-FRESH's settings on the
 /// environment's dense ground-truth distance as reward.
 enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected, kOracle };
@@ -317,12 +324,8 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
         return Matrix<float>(agent.act(obs, goal));
       });
   });
-  if (out.contains("eval")) {
-    const Index lookahead = planner != nullptr ? planner->config().lookahead : 0;
-    out["eval"]["planner"] = lookahead == 0   ? std::string("none")
-                             : lookahead == 1 ? std::string("graph")
-                                              : cat("graph-L", lookahead);
-  }
+  if (out.contains("eval"))
+    out["eval"]["planner"] = planner_label(planner != nullptr ? planner->config().lookahead : 0);
   out["policy"] = {
       {"method", method_name(method)},
       {"settings", settings_json(settings)},

@@ -79,46 +79,48 @@ class NodeChooser {
   template <class Derived>
   void choose(const Eigen::MatrixBase<Derived>& e, bool directed, Vertex& out, Vertex& in,
               Scratch& s) const {
-    const Index n = query_.num_nodes();
-    query_.key_into(e, s.key);
-    S radius = 0;
-    if (restrict_) {
-      // Squared distances up to the state's own norm, which does not change their order.
-      s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
-      s.dist = node_sq_ - S(2) * s.dist;
-      radius = detail::kth_smallest(s.dist, candidates_, s.smallest);
-    }
-    s.logits.resize(n);
-    for (const Direction d : {Direction::kOut, Direction::kIn}) {
-      if (!directed && d == Direction::kIn) break;
-      query_.logits_range(s.key, d, 0, n, s.logits.data());
-      if (restrict_)
-        s.logits = (s.dist.transpose().array() <= radius)
-                       .select(s.logits, -std::numeric_limits<S>::infinity());
-      // First maximum: a vectorised max, then a scan for its first position (Eigen's
-      // maxCoeff(&index) and std::max_element are scalar, several times slower).
-      const S top = s.logits.maxCoeff();
-      Index best = 0;
-      while (best + 1 < n && !(s.logits(best) >= top)) ++best;
-      (d == Direction::kOut ? out : in) = static_cast<Vertex>(best);
-    }
+    const S radius = prepare(e, s);
+    out = best(Direction::kOut, radius, s);
+    if (directed) in = best(Direction::kIn, radius, s);
   }
 
   /// The node of `e` in one direction: NN_out for kOut, NN_in for kIn.
   template <class Derived>
   [[nodiscard]] Vertex choose(const Eigen::MatrixBase<Derived>& e, Direction direction,
                               Scratch& s) const {
-    Vertex out = 0, in = 0;
-    if (direction == Direction::kOut) {
-      choose(e, false, out, in, s);
-      return out;
-    }
-    // NN_in alone: the same rule, scored in the other direction.
-    choose(e, true, out, in, s);
-    return in;
+    const S radius = prepare(e, s);
+    return best(direction, radius, s);
   }
 
  private:
+  // Keys `e` and, with candidates, measures its distances to the nodes; returns the K-th
+  // smallest (the candidates' radius).
+  template <class Derived>
+  S prepare(const Eigen::MatrixBase<Derived>& e, Scratch& s) const {
+    query_.key_into(e, s.key);
+    if (!restrict_) return 0;
+    // Squared distances up to the state's own norm, which does not change their order.
+    s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
+    s.dist = node_sq_ - S(2) * s.dist;
+    return detail::kth_smallest(s.dist, candidates_, s.smallest);
+  }
+
+  // The argmax of the logits in `d` over the candidates (the first maximum).
+  Vertex best(Direction d, S radius, Scratch& s) const {
+    const Index n = query_.num_nodes();
+    s.logits.resize(n);
+    query_.logits_range(s.key, d, 0, n, s.logits.data());
+    if (restrict_)
+      s.logits = (s.dist.transpose().array() <= radius)
+                     .select(s.logits, -std::numeric_limits<S>::infinity());
+    // First maximum: a vectorised max, then a scan for its first position (Eigen's
+    // maxCoeff(&index) and std::max_element are scalar, several times slower).
+    const S top = s.logits.maxCoeff();
+    Index arg = 0;
+    while (arg + 1 < n && !(s.logits(arg) >= top)) ++arg;
+    return static_cast<Vertex>(arg);
+  }
+
   NodeQuery<M> query_;
   Index candidates_;
   bool restrict_ = false;
