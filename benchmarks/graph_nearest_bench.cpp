@@ -4,7 +4,7 @@
 // binary. Counters are state-node pairs per second over both directions; their ratio is the
 // speed-up. BM_NearestCandidates adds the restriction to the K nodes nearest in embedding space
 // (GraphBuilderConfig::nearest_candidates), whose cost is one distance row and a k-smallest
-// scan per state.
+// scan per state. BM_NearestDefaultThreads is the default rule (K = 2) on 1 and 2 threads.
 #include <benchmark/benchmark.h>
 
 #include "graph_fixtures.hpp"
@@ -49,6 +49,24 @@ void BM_NearestCandidates(benchmark::State& state) {
 BENCHMARK(BM_NearestCandidates)
     ->ArgsProduct({{100000, 1000000}, {1000}, {8, 32}})
     ->ArgNames({"states", "nodes", "k"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The default rule (K = 2) on 1 and 2 threads, for benchmarks/under_load.sh: the graph stage's
+// heaviest loop beside other processes.
+void BM_NearestDefaultThreads(benchmark::State& state) {
+  gofresh::set_num_threads(static_cast<int>(state.range(0)));
+  const auto& model = gofresh::bench::maze_rnet();
+  const auto& emb = gofresh::bench::umaze_embeddings(100000);
+  const Matrix<float> nodes = gofresh::bench::spread_nodes(emb, 1000);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gofresh::nearest_nodes(model, emb, nodes, true, 2).out.data());
+  count_pairs(state, emb, nodes);
+}
+BENCHMARK(BM_NearestDefaultThreads)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -37,7 +37,8 @@ for load in $loads; do
                    printf "| %s | %s | %s | %s |\n", load, prog, $1, rate }'
     else
       "${cmd[@]}" | awk -v load="$load" -v prog="$(basename "${cmd[-1]}")" \
-        'NF >= 3 { printf "| %s | %s | %s | %s %s |\n", load, prog, $1, $(NF-1), $NF }'
+        'NF >= 3 { name = $1; for (i = 2; i <= NF - 2; ++i) name = name " " $i;
+                   printf "| %s | %s | %s | %s %s |\n", load, prog, name, $(NF-1), $NF }'
     fi
   done
   stop_load

@@ -115,6 +115,17 @@ if(GOFRESH_BUILD_TESTS)
       ${_work}/umaze_pipeline/her/results.json --picture ${_work}/umaze_pipeline/compare.svg)
   set_tests_properties(example_umaze_compare PROPERTIES FIXTURES_REQUIRED "umaze_gofresh;umaze_her"
     PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|.*\\| her \\| 1 \\|")
+  # A run with an overridden setting is a row of its own in compare, not another seed.
+  add_test(NAME example_umaze_tiny_temperature
+    COMMAND umaze --preset tiny --seed 3 --method gofresh --reward-temperature 4
+      --out ${_work}/umaze_pipeline_t4)
+  set_tests_properties(example_umaze_tiny_temperature PROPERTIES FIXTURES_SETUP umaze_t4)
+  add_test(NAME example_umaze_compare_settings
+    COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
+      ${_work}/umaze_pipeline_t4/gofresh/results.json)
+  set_tests_properties(example_umaze_compare_settings PROPERTIES
+    FIXTURES_REQUIRED "umaze_gofresh;umaze_t4"
+    PASS_REGULAR_EXPRESSION "gofresh \\[reward_temperature=-\\].*gofresh \\[reward_temperature=4(\\.0)?\\] \\| 1 \\|")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"

@@ -4,7 +4,9 @@
 //         [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
 //         [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
 //         [--nearest-candidates K] [--trajectory-consistent true|false]
-//         [--planner none|graph] [--planner-lookahead L] [--eval-only]
+//         [--planner none|graph] [--planner-lookahead L] [--planner-reach-logit X] [--eval-only]
+//         [--updates-per-epoch U] [--batch-size B] [--sac-lr LR] [--sac-alpha A]
+//         [--reward-temperature T]
 //   umaze compare RESULTS.json... [--picture FILE]
 //
 // Stages: the dataset (generated, or loaded with --data), the reachability network, the graph

@@ -200,6 +200,11 @@ struct Preset {
   /// SAC's learning rate (critic and policy) for every method, when the budget calls for
   /// another than the reference's.
   std::optional<double> sac_lr = std::nullopt;
+  /// The temperature T of GO-FRESH's RNet reward term sigmoid(logit / T), when the budget calls
+  /// for another than the reference's 1.
+  std::optional<double> reward_temperature = std::nullopt;
+  /// SAC's entropy weight alpha for every method, when the budget calls for another.
+  std::optional<double> sac_alpha = std::nullopt;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -235,6 +240,8 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
     s.hindsight = h.baseline;
   }
   if (p.sac_lr) s.sac.lr = *p.sac_lr;
+  if (p.reward_temperature && uses_rnet(method)) s.gofresh.temperature = *p.reward_temperature;
+  if (p.sac_alpha) s.sac.alpha = *p.sac_alpha;
   return s;
 }
 
@@ -247,6 +254,8 @@ struct PipelineOptions {
   std::optional<Index> episodes, length, rnet_epochs, policy_epochs, nearest_candidates;
   std::optional<Index> batch_size, updates_per_epoch;
   std::optional<double> sac_lr;
+  std::optional<double> reward_temperature;
+  std::optional<double> sac_alpha;
   std::optional<bool> trajectory_consistent;
   std::uint64_t seed = 0;
   int threads = num_threads();
@@ -254,6 +263,7 @@ struct PipelineOptions {
   std::string stop_after = "policy";
   std::string planner = "none";
   Index planner_lookahead = 1;
+  double planner_reach_logit = 0.0;
   bool eval_only = false;
   CLI::App* compare = nullptr;
   std::vector<std::string> compare_files;
@@ -279,6 +289,12 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
       ->check(CLI::Range(Index{2}, Index{1} << 20));
   app.add_option("--sac-lr", o.sac_lr, "override SAC's learning rate (critic and policy)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--sac-alpha", o.sac_alpha, "override SAC's entropy weight alpha")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--reward-temperature", o.reward_temperature,
+                 "override the temperature T of GO-FRESH's RNet reward sigmoid(logit / T) "
+                 "(the reference's is 1)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--nearest-candidates", o.nearest_candidates,
                  cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
                      kDefaultNearestCandidates, "; 0: all nodes, the paper's rule)"))
@@ -298,6 +314,9 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "evaluation with --planner graph: hops along the path to the waypoint (default "
                  "1, the next node)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--planner-reach-logit", o.planner_reach_logit,
+                 "evaluation with --planner graph: a waypoint is reached when the RNet's logit "
+                 "from the state to it exceeds this (default 0, sigmoid 0.5)");
   app.add_flag("--eval-only", o.eval_only,
                "evaluate the method's trained policy (its checkpoint) without training; writes "
                "OUT/<method>/eval-<planner>.json");
@@ -366,6 +385,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.updates_per_epoch) p.trainer.updates_per_epoch = *o.updates_per_epoch;
   if (o.batch_size) p.trainer.batch_size = *o.batch_size;
   if (o.sac_lr) p.sac_lr = *o.sac_lr;
+  if (o.reward_temperature) p.reward_temperature = *o.reward_temperature;
+  if (o.sac_alpha) p.sac_alpha = *o.sac_alpha;
   check_utf8("--out", o.out);
   check_utf8("--data", o.data_dir);
   check_utf8("--eval-goals", o.eval_goals);
@@ -382,13 +403,22 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   // The policy depends on the graph's rule.
   results["config"]["nearest_candidates"] = p.graph.nearest_candidates;
   results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
+  // Budget overrides name the run too, so that compare does not average it with the preset's.
+  if (o.rnet_epochs) results["config"]["rnet_epochs"] = *o.rnet_epochs;
+  if (o.policy_epochs) results["config"]["epochs"] = *o.policy_epochs;
+  if (o.updates_per_epoch) results["config"]["updates_per_epoch"] = *o.updates_per_epoch;
+  if (o.batch_size) results["config"]["batch_size"] = *o.batch_size;
+  if (o.sac_lr) results["config"]["sac_lr"] = *o.sac_lr;
+  if (o.reward_temperature) results["config"]["reward_temperature"] = *o.reward_temperature;
+  if (o.sac_alpha) results["config"]["sac_alpha"] = *o.sac_alpha;
   const fs::path method_dir = out / o.method;
   const fs::path results_path =
       o.stop_after != "policy" ? out / "results.json"
-      : o.eval_only
-          ? method_dir /
-                ("eval-" + planner_label(o.planner == "graph" ? o.planner_lookahead : 0) + ".json")
-          : method_dir / "results.json";
+      : o.eval_only            ? method_dir / ("eval-" +
+                                    planner_label(o.planner == "graph" ? o.planner_lookahead : 0,
+                                                  o.planner_reach_logit) +
+                                    ".json")
+                               : method_dir / "results.json";
   const bool plan = o.planner == "graph";
   // One run at a time writes a directory of results (the shared RNet and graph files are
   // written atomically and carry their keys, so runs of other methods may share OUT).
@@ -474,7 +504,9 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                                      : json{{"path", o.data_dir},
                                             {"content", cat(std::hex, data.content_digest())}};
   if (data_key.is_object())
-    for (const char* k : {"method", "eval_goals", "nearest_candidates", "trajectory_consistent"})
+    for (const char* k :
+         {"method", "eval_goals", "nearest_candidates", "trajectory_consistent", "epochs",
+          "updates_per_epoch", "batch_size", "sac_lr", "sac_alpha", "reward_temperature"})
       data_key.erase(k);
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
                                     {.tau_reach = spec.tau_reach, .directed = directed}, p.rnet,
@@ -492,9 +524,10 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
 
   // Stage 4: offline SAC on relabeled data, then evaluation.
   const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
-  const GraphPlanner<FoldedRNet<float>> planner(
-      graph, folded,
-      {.nearest_candidates = p.graph.nearest_candidates, .lookahead = o.planner_lookahead});
+  const GraphPlanner<FoldedRNet<float>> planner(graph, folded,
+                                                {.nearest_candidates = p.graph.nearest_candidates,
+                                                 .reach_logit = o.planner_reach_logit,
+                                                 .lookahead = o.planner_lookahead});
   if (plan && spec.planner_pictures)
     run.with_policy = [&](const BatchPolicy& policy) {
       spec.planner_pictures(method_dir, planner, policy, results);

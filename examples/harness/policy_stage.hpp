@@ -32,10 +32,13 @@ using nlohmann::json;
 
 /// The methods of the paper's comparison and ablations.
 /// The evaluation's planner as results name it: "none" (lookahead 0: no planner), "graph"
-/// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops.
-inline std::string planner_label(Index lookahead) {
+/// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops; "-R<logit>" follows
+/// when waypoints count as reached at another logit than 0.
+inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
   if (lookahead <= 0) return "none";
-  return lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
+  std::string label = lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
+  if (reach_logit != 0.0) label += cat("-R", reach_logit);
+  return label;
 }
 
 /// kOracle is an upper bound, not a method of the paper: SAC with GO-FRESH's settings on the
@@ -139,11 +142,14 @@ void with_relabeler(Method method, const EpisodeDataset& data, const Reachabilit
   }
 }
 
-/// The evaluation summary as JSON: final.{success, distance}, anytime.success, episodes, and
-/// the same per goal group under `groups_key`.
+/// The evaluation summary as JSON: final.{success, distance, median_distance}, anytime.success,
+/// episodes, and the same per goal group under `groups_key`.
 inline json evaluation_json(const EvaluationResult& r, const std::string& groups_key) {
   auto one = [](const EvaluationSummary& s) {
-    json j{{"final", {{"success", s.final_success}, {"distance", s.final_distance}}},
+    json j{{"final",
+            {{"success", s.final_success},
+             {"distance", s.final_distance},
+             {"median_distance", s.median_final_distance}}},
            {"anytime", {{"success", s.anytime_success}}},
            {"episodes", s.episodes}};
     for (const auto& [name, v] : s.metrics) j["final"][name] = v;
@@ -325,7 +331,9 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
       });
   });
   if (out.contains("eval"))
-    out["eval"]["planner"] = planner_label(planner != nullptr ? planner->config().lookahead : 0);
+    out["eval"]["planner"] = planner != nullptr ? planner_label(planner->config().lookahead,
+                                                                planner->config().reach_logit)
+                                                : planner_label(0);
   out["policy"] = {
       {"method", method_name(method)},
       {"settings", settings_json(settings)},

@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <vector>
+
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/relabel/oracle.hpp>
 #include <gofresh/rl/evaluation.hpp>
@@ -163,6 +166,17 @@ TEST_CASE("evaluate: same results on any thread count; groups add up", "[rl][eva
   const auto none = gofresh::evaluate(world, idle, {.episodes = 101, .seed = 3});
   CHECK(none.overall.final_success < 0.2);
   CHECK(none.overall.final_distance > one.overall.final_distance);
+  // The median of the final distances, against the episodes' own.
+  std::vector<double> d;
+  for (const auto& e : none.episodes) d.push_back(e.final_distance);
+  std::sort(d.begin(), d.end());
+  CHECK(none.overall.median_final_distance == d[50]);
+  std::vector<const gofresh::EpisodeOutcome*> four;
+  for (std::size_t k = 0; k < 4; ++k) four.push_back(&none.episodes[k]);
+  std::vector<double> d4;
+  for (const auto* e : four) d4.push_back(e->final_distance);
+  std::sort(d4.begin(), d4.end());
+  CHECK(gofresh::summarize(four).median_final_distance == Approx(0.5 * (d4[1] + d4[2])));
   auto wrong = [](const Matrix<float>& obs, const Matrix<float>&) {
     return Matrix<float>(Matrix<float>::Zero(2, obs.cols()));
   };

@@ -3,6 +3,7 @@
 /// paper's final-step metrics and OGBench's success at any step, per goal group.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
@@ -39,6 +40,10 @@ struct EvaluationSummary {
   Index episodes = 0;
   double final_success = 0;
   double final_distance = 0;
+  /// The median of the final distances: where a typical episode ends, which the mean, pulled
+  /// by the episodes that fail far away, does not say (a policy that ends just outside the
+  /// success threshold has a median a little above it).
+  double median_final_distance = 0;
   double anytime_success = 0;
   std::map<std::string, double> metrics;  ///< means of the episodes' own metrics
 };
@@ -56,6 +61,15 @@ struct EvaluationResult {
   EvaluationSummary s;
   s.episodes = static_cast<Index>(eps.size());
   if (eps.empty()) return s;
+  std::vector<double> distances;
+  distances.reserve(eps.size());
+  for (const auto* e : eps) distances.push_back(e->final_distance);
+  const auto mid = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+  std::nth_element(distances.begin(), mid, distances.end());
+  s.median_final_distance = *mid;
+  if (distances.size() % 2 == 0)  // the mean of the two middle values
+    s.median_final_distance =
+        0.5 * (s.median_final_distance + *std::max_element(distances.begin(), mid));
   for (const auto* e : eps) {
     s.final_success += e->final_success ? 1.0 : 0.0;
     s.final_distance += e->final_distance;
