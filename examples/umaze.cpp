@@ -44,7 +44,8 @@ using nlohmann::json;
 // paper: the reference's maze settings (gofresh-reference.md section 3.3). small: the paper's
 // dataset and RNet budget (the graph needs them: with a tenth of the data and a fifth of the
 // RNet updates some seeds give edges through walls), with a reduced policy budget for 2
-// cores: 200k updates at batch 256 instead of 1M at batch 2048. tiny: a smoke run.
+// cores: 200k updates at batch 256 instead of 1M at batch 2048, and SAC's entropy weight 0.01
+// (the reference's baseline value) instead of 0.05. tiny: a smoke run.
 Preset preset(const std::string& name) {
   // The graph scans every state and transition (the reference subsamples 1% of each).
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
@@ -63,7 +64,12 @@ Preset preset(const std::string& name) {
             graph,
             {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
             1000000,
-            500};
+            500,
+            std::nullopt,
+            std::nullopt,
+            // alpha 0.01 instead of the reference's 0.05 for GO-FRESH: within this budget it
+            // gave 0.361 against 0.305 over seeds 0-2, every room ahead (README).
+            0.01};
   return {100,
           200,
           {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
