@@ -404,13 +404,16 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   results["config"]["nearest_candidates"] = p.graph.nearest_candidates;
   results["config"]["trajectory_consistent"] = p.graph.trajectory_consistent;
   // Budget overrides name the run too, so that compare does not average it with the preset's.
+  // Those of the policy stage alone are kept out of the RNet's key below.
   if (o.rnet_epochs) results["config"]["rnet_epochs"] = *o.rnet_epochs;
-  if (o.policy_epochs) results["config"]["epochs"] = *o.policy_epochs;
-  if (o.updates_per_epoch) results["config"]["updates_per_epoch"] = *o.updates_per_epoch;
-  if (o.batch_size) results["config"]["batch_size"] = *o.batch_size;
-  if (o.sac_lr) results["config"]["sac_lr"] = *o.sac_lr;
-  if (o.reward_temperature) results["config"]["reward_temperature"] = *o.reward_temperature;
-  if (o.sac_alpha) results["config"]["sac_alpha"] = *o.sac_alpha;
+  json policy_overrides = json::object();
+  if (o.policy_epochs) policy_overrides["epochs"] = *o.policy_epochs;
+  if (o.updates_per_epoch) policy_overrides["updates_per_epoch"] = *o.updates_per_epoch;
+  if (o.batch_size) policy_overrides["batch_size"] = *o.batch_size;
+  if (o.sac_lr) policy_overrides["sac_lr"] = *o.sac_lr;
+  if (o.reward_temperature) policy_overrides["reward_temperature"] = *o.reward_temperature;
+  if (o.sac_alpha) policy_overrides["sac_alpha"] = *o.sac_alpha;
+  results["config"].update(policy_overrides);
   const fs::path method_dir = out / o.method;
   const fs::path results_path =
       o.stop_after != "policy" ? out / "results.json"
@@ -503,11 +506,11 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   json data_key = o.data_dir.empty() ? json(run_config)
                                      : json{{"path", o.data_dir},
                                             {"content", cat(std::hex, data.content_digest())}};
-  if (data_key.is_object())
-    for (const char* k :
-         {"method", "eval_goals", "nearest_candidates", "trajectory_consistent", "epochs",
-          "updates_per_epoch", "batch_size", "sac_lr", "sac_alpha", "reward_temperature"})
+  if (data_key.is_object()) {
+    for (const char* k : {"method", "eval_goals", "nearest_candidates", "trajectory_consistent"})
       data_key.erase(k);
+    for (const auto& [k, v] : policy_overrides.items()) data_key.erase(k);
+  }
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
                                     {.tau_reach = spec.tau_reach, .directed = directed}, p.rnet,
                                     directed ? "" : "-undirected", results);

@@ -30,7 +30,6 @@ namespace gofresh::examples {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// The methods of the paper's comparison and ablations.
 /// The evaluation's planner as results name it: "none" (lookahead 0: no planner), "graph"
 /// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops; "-R<logit>" follows
 /// when waypoints count as reached at another logit than 0.
@@ -41,6 +40,7 @@ inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
   return label;
 }
 
+/// The methods of the paper's comparison and ablations.
 /// kOracle is an upper bound, not a method of the paper: SAC with GO-FRESH's settings on the
 /// environment's dense ground-truth distance as reward.
 enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected, kOracle };
