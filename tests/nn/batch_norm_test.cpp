@@ -52,6 +52,27 @@ TEST_CASE("BatchNorm1d: running statistics follow PyTorch's update", "[nn][batch
   CHECK(bn.running_var().col(0).isApprox(rv, 1e-12));
 }
 
+TEST_CASE("BatchNorm1d: rebase_running_statistics redoes the update from another layer's",
+          "[nn][batchnorm]") {
+  // Two layers start from the same statistics and see batches a and b at the same time; the
+  // rebased second layer ends where one layer that saw a, then b, ends.
+  Rng rng(3);
+  BatchNorm1d<double> first(3), second(3), sequential(3);
+  const Matrix<double> a = gofresh::test::random_matrix(rng, 3, 12) * 2.0;
+  const Matrix<double> b = gofresh::test::random_matrix(rng, 3, 12) + Matrix<double>::Ones(3, 12);
+  (void)first.forward(a);
+  (void)second.forward(b);
+  second.rebase_running_statistics(first);
+  (void)sequential.forward(a);
+  (void)sequential.forward(b);
+  CHECK(second.running_mean() == sequential.running_mean());
+  CHECK(second.running_var() == sequential.running_var());
+  // After an evaluation-mode forward there is no training update to redo.
+  second.set_training(false);
+  (void)second.forward(a);
+  CHECK_THROWS_AS(second.rebase_running_statistics(first), std::invalid_argument);
+}
+
 TEST_CASE("BatchNorm1d: eval mode uses running statistics and equals its folded affine map",
           "[nn][batchnorm]") {
   Rng rng(3);

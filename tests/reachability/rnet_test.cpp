@@ -233,3 +233,61 @@ TEST_CASE("train_rnet: restores the caller's subnormal mode", "[reachability][rn
   }
   gofresh::set_flush_denormals(false);
 }
+
+TEST_CASE("SiameseRNet: a training step updates the running statistics with a's batch, then b's",
+          "[reachability][rnet]") {
+  // The two sides run at the same time; the statistics must still be the reference's
+  // sequential ones: the encoder's pass on a, then on b, each from what the last one left.
+  gofresh::set_num_threads(2);
+  Rng rng(11);
+  SiameseRNet<float> net(maze_config(), rng);
+  warm_up(net, rng, 3);
+  net.set_training(true);
+  Matrix<float> a(7, 96), b(7, 96);
+  gofresh::fill_uniform(rng, a, -2.f, 2.f);
+  gofresh::fill_uniform(rng, b, -1.f, 3.f);
+  auto expected = net.encoder();
+  (void)expected.forward(a.topRows(3));
+  (void)expected.forward(b.topRows(3));
+  (void)net.forward(a, b);
+  for (std::size_t i = 0; i < expected.num_hidden(); ++i) {
+    CHECK(net.encoder().norm(i).running_mean() == expected.norm(i).running_mean());
+    CHECK(net.encoder().norm(i).running_var() == expected.norm(i).running_var());
+  }
+  // Evaluation mode after training uses those statistics on both sides.
+  net.set_training(false);
+  const RowVector<float> l = net.forward(a, b);
+  const RowVector<float> swapped = net.forward(b, a);
+  const auto folded = net.fold();
+  const RowVector<float> fl = folded.logits(folded.embed(a), folded.embed(b));
+  const RowVector<float> fs = folded.logits(folded.embed(b), folded.embed(a));
+  CHECK((l - fl).cwiseAbs().maxCoeff() < 1e-4f);
+  CHECK((swapped - fs).cwiseAbs().maxCoeff() < 1e-4f);
+}
+
+TEST_CASE("train_rnet: the same network on 1 and 2 threads, bit for bit", "[reachability][rnet]") {
+  gofresh::EpisodeDataset data(7, 2);
+  Rng data_rng(4);
+  for (int e = 0; e < 40; ++e) {
+    Matrix<float> obs(7, 30);
+    gofresh::fill_uniform(data_rng, obs, -1.f, 1.f);
+    data.add_episode(obs, Matrix<float>::Zero(2, 29));
+  }
+  const gofresh::PairSampler sampler(data, {.tau_reach = 4});
+  auto train = [&](int threads) {
+    gofresh::set_num_threads(threads);
+    Rng rng(8);
+    SiameseRNet<float> net(maze_config(), rng);
+    (void)gofresh::train_rnet(net, data, sampler,
+                              {.epochs = 2, .train_pairs = 4096, .val_pairs = 512, .seed = 3});
+    std::vector<Matrix<float>> out;
+    for (const auto& p : net.parameters()) out.push_back(*p.value);
+    for (const auto& p : net.buffers()) out.push_back(*p.value);
+    return out;
+  };
+  const auto one = train(1);
+  const auto two = train(2);
+  gofresh::set_num_threads(2);
+  REQUIRE(one.size() == two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) CHECK(one[i] == two[i]);
+}

@@ -71,12 +71,11 @@ class BatchNorm1d {
       var_.noalias() = xhat_.array().square().rowwise().sum().matrix() * inv_n;
       inv_std_ = (var_.array() + static_cast<S>(config_.eps)).rsqrt().matrix();
       xhat_ = inv_std_.asDiagonal() * xhat_;
-      const auto m = static_cast<S>(config_.momentum);
-      const S unbias = static_cast<S>(n) / static_cast<S>(n - 1);
-      running_mean_.col(0) = (S(1) - m) * running_mean_.col(0) + m * mean_;
-      running_var_.col(0) = (S(1) - m) * running_var_.col(0) + (m * unbias) * var_;
+      batch_size_ = n;
+      update_running_statistics(running_mean_, running_var_);
       y_ = (gamma_.col(0).asDiagonal() * xhat_).colwise() + beta_.col(0);
     } else {
+      batch_size_ = 0;
       inv_std_ = (running_var_.col(0).array() + static_cast<S>(config_.eps)).rsqrt().matrix();
       scale_ = gamma_.col(0).cwiseProduct(inv_std_);
       shift_ = beta_.col(0) - scale_.cwiseProduct(running_mean_.col(0));
@@ -113,6 +112,17 @@ class BatchNorm1d {
     return dx_;
   }
 
+  /// Redoes the running-statistics update of the last training-mode forward as if the running
+  /// statistics had been `before`'s when it ran: running = (1 - momentum) before.running +
+  /// momentum batch. This lets two passes that must update the statistics one after the other
+  /// (the Siamese RNet's two sides) run at the same time from the same starting statistics.
+  /// @pre the last forward was in training mode; `before` has as many features
+  void rebase_running_statistics(const BatchNorm1d& before) {
+    GOFRESH_EXPECTS(batch_size_ > 1 && before.features() == features(),
+                    "BatchNorm1d::rebase_running_statistics: no training forward to redo");
+    update_running_statistics(before.running_mean_, before.running_var_);
+  }
+
   void set_training(bool training) noexcept { training_ = training; }
   [[nodiscard]] bool is_training() const noexcept { return training_; }
 
@@ -144,7 +154,17 @@ class BatchNorm1d {
   [[nodiscard]] const BatchNormConfig& config() const noexcept { return config_; }
 
  private:
+  // running = (1 - m) from + m batch statistics of the last training forward (unbiased
+  // variance, as PyTorch).
+  void update_running_statistics(const Matrix<S>& from_mean, const Matrix<S>& from_var) {
+    const auto m = static_cast<S>(config_.momentum);
+    const S unbias = static_cast<S>(batch_size_) / static_cast<S>(batch_size_ - 1);
+    running_mean_.col(0) = (S(1) - m) * from_mean.col(0) + m * mean_;
+    running_var_.col(0) = (S(1) - m) * from_var.col(0) + (m * unbias) * var_;
+  }
+
   BatchNormConfig config_;
+  Index batch_size_ = 0;  // of the last training-mode forward
   Matrix<S> gamma_, beta_, dgamma_, dbeta_, running_mean_, running_var_;  // features x 1
   bool training_ = true;
   const Matrix<S>* x_ = nullptr;

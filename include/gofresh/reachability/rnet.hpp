@@ -10,6 +10,7 @@
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
+#include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
@@ -75,11 +76,25 @@ class SiameseRNet {
         obs_from.cols() == obs_to.cols(),
         cat("SiameseRNet: batches of ", obs_from.cols(), " and ", obs_to.cols(), " pairs"));
     const Index f = config_.feat_size;
-    const Matrix<S>& ea = encoder_.forward(obs_from.topRows(config_.dims_to_keep));
-    // The twin runs the same parameters (and the running statistics just updated by the first
-    // pass) on the second side, keeping its own activations for backward.
+    // The twin runs the same parameters on the second side, keeping its own activations for
+    // backward. In training mode each side normalises with its own batch statistics, so the
+    // two passes are independent and run as two work items: whole passes per thread instead
+    // of a parallel loop per layer, whose per-layer hand-offs cost more than they save at
+    // these sizes. Each pass is computed the same way on any thread count.
     nn::copy_parameters(twin_, encoder_);
-    const Matrix<S>& eb = twin_.forward(obs_to.topRows(config_.dims_to_keep));
+    const Matrix<S>* sides[2] = {nullptr, nullptr};
+    parallel_for(2, [&](Index side) {
+      sides[static_cast<std::size_t>(side)] =
+          side == 0 ? &encoder_.forward(obs_from.topRows(config_.dims_to_keep))
+                    : &twin_.forward(obs_to.topRows(config_.dims_to_keep));
+    });
+    const Matrix<S>& ea = *sides[0];
+    const Matrix<S>& eb = *sides[1];
+    // The reference updates the running statistics with a's batch, then b's: the twin's
+    // update is redone from the statistics the first pass left.
+    if (is_training())
+      for (std::size_t i = 0; i < twin_.num_hidden(); ++i)
+        twin_.norm(i).rebase_running_statistics(encoder_.norm(i));
     copy_buffers(encoder_, twin_);
     pair_.resize(2 * f, ea.cols());
     pair_.topRows(f) = ea;
@@ -94,11 +109,16 @@ class SiameseRNet {
     dbias_(0, 0) -= dlogits.sum();
     dout_ = dlogits;
     const Matrix<S>& dpair = comparator_.backward(dout_, true);
-    dside_ = dpair.topRows(f);
-    encoder_.backward(dside_);
-    dside_ = dpair.bottomRows(f);
+    dside_[0] = dpair.topRows(f);
+    dside_[1] = dpair.bottomRows(f);
     nn::zero_grad(twin_.parameters());
-    twin_.backward(dside_);
+    // The two sides' backward passes are independent too (see forward).
+    parallel_for(2, [&](Index side) {
+      if (side == 0)
+        encoder_.backward(dside_[0]);
+      else
+        twin_.backward(dside_[1]);
+    });
     // Both sides share the encoder's parameters: sum the twin's gradients into it.
     const auto mine = encoder_.parameters();
     const auto theirs = twin_.parameters();
@@ -148,7 +168,7 @@ class SiameseRNet {
   Encoder encoder_, twin_;
   Comparator comparator_;
   Matrix<S> bias_, dbias_;
-  Matrix<S> pair_, dout_, dside_;
+  Matrix<S> pair_, dout_, dside_[2];
   RowVector<S> logits_;
 };
 
