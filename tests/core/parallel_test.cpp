@@ -1,10 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <gofresh/core/parallel.hpp>
-#include <gofresh/core/parallel_governor.hpp>
 #include <gofresh/core/random.hpp>
 
-#include <chrono>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -82,41 +80,4 @@ TEST_CASE("set_num_threads: bounds and the count parallel loops report", "[core]
   CHECK_THROWS_WITH(gofresh::set_num_threads(-1), Catch::Matchers::Contains("-1"));
   CHECK(gofresh::num_threads() == 3);
   gofresh::set_num_threads(2);
-}
-
-TEST_CASE("ParallelGovernor: loops go to the caller alone while parallelism does not pay",
-          "[core][parallel]") {
-  using G = gofresh::detail::ParallelGovernor;
-  using std::chrono::microseconds;
-  G g;
-  auto now = G::Clock::time_point{} + std::chrono::seconds(1);
-  // Records loops of `parallel` against `alone` until the governor sends loops inline or
-  // `windows` windows have passed; returns whether it still uses the workers.
-  auto feed = [&](microseconds parallel, microseconds alone, int windows) {
-    const auto loops = windows * (G::kWindowLoops + G::kWindow / parallel + 1);
-    for (long k = 0; k < loops && g.parallel(now); ++k) {
-      now += parallel;
-      g.record(parallel, alone, now);
-    }
-    return g.parallel(now);
-  };
-  REQUIRE(g.parallel(now));
-  // Parallel loops at 60% of the caller-alone time keep the workers.
-  CHECK(feed(microseconds(60), microseconds(100), 10));
-  // Loops slower than the caller alone: inline for the back-off, which then doubles.
-  CHECK_FALSE(feed(microseconds(150), microseconds(100), 3));
-  CHECK_FALSE(g.parallel(now + G::kMinBackoff - microseconds(1)));
-  CHECK(g.parallel(now + G::kMinBackoff));
-  CHECK(g.backoff() == 2 * G::kMinBackoff);
-  // Failed windows in a row back off up to kMaxBackoff.
-  for (int window = 0; window < 20; ++window) {
-    now += g.backoff();
-    REQUIRE_FALSE(feed(microseconds(150), microseconds(100), 3));
-  }
-  CHECK(g.backoff() == G::kMaxBackoff);
-  // Windows that pay again reset it.
-  now += G::kMaxBackoff;
-  REQUIRE(g.parallel(now));
-  CHECK(feed(microseconds(50), microseconds(100), 3));
-  CHECK(g.backoff() == G::kMinBackoff);
 }

@@ -7,9 +7,7 @@
 /// at a time, then those left in the other blocks, so the caller never waits for a worker that
 /// has not started: a worker that another process keeps off its core claims nothing, and the
 /// others do its block. The caller waits only for items already claimed. Workers spin briefly
-/// between loops (a SAC update runs a hundred of them back to back), then sleep. While other
-/// processes keep the workers off their cores long enough that loops take longer than the
-/// caller alone would, loops run on the caller (see parallel_governor.hpp).
+/// between loops (a SAC update runs a hundred of them back to back), then sleep.
 ///
 /// OpenMP's fork-join teams instead wait at every loop's end for every thread of the team, so
 /// one thread that has lost its core stalls each loop for a scheduler time slice: with one
@@ -28,7 +26,6 @@
 #include <vector>
 
 #include "gofresh/core/floating_point.hpp"
-#include "gofresh/core/parallel_governor.hpp"
 #include "gofresh/core/types.hpp"
 
 #if defined(_OPENMP)
@@ -121,19 +118,11 @@ class ThreadPool {
       run_inline(n, body, flush);
       return;
     }
-    const auto start = Clock::now();
-    if (!governor_.parallel(start)) {
-      lock.unlock();
-      run_inline(n, body, flush);
-      return;
-    }
     Job job{body, n, flush, std::min(threads_.load(), kMaxBlocks)};
     job_.store(&job);
     epoch_.fetch_add(1);
     if (sleepers_.load() > 0) epoch_.notify_all();
-    const auto own_start = Clock::now();
-    const Index own_items = work(job, 0);
-    const auto own_end = Clock::now();
+    work(job, 0);
     // Wait for the items other threads claimed.
     for (unsigned spins = 0; job.done.load(std::memory_order_acquire) < n; ++spins) {
       if (spins < 4096)
@@ -144,13 +133,10 @@ class ThreadPool {
     // No worker may still hold the job once this returns.
     job_.store(nullptr);
     while (inside_.load() > 0) std::this_thread::yield();
-    const auto end = Clock::now();
-    if (own_items > 0) governor_.record(end - start, (own_end - own_start) * n / own_items, end);
     if (job.error) std::rethrow_exception(job.error);
   }
 
  private:
-  using Clock = ParallelGovernor::Clock;
   static constexpr int kMaxBlocks = 64;
   static constexpr std::chrono::microseconds kYieldFor{2000};
 
@@ -191,20 +177,17 @@ class ThreadPool {
   }
 
   // Claims and runs items: the thread's own block first, then what is left of the others.
-  // Returns how many it ran.
-  static Index work(Job& job, int id) {
+  static void work(Job& job, int id) {
     const ScopedFlushDenormals fp(job.flush);
     in_item_ = true;
-    Index ran = 0;
     for (int k = 0; k < job.blocks; ++k) {
       Block& b = job.block[static_cast<std::size_t>((id + k) % job.blocks)];
-      for (Index i; (i = b.next.fetch_add(1, std::memory_order_relaxed)) < b.end; ++ran) {
+      for (Index i; (i = b.next.fetch_add(1, std::memory_order_relaxed)) < b.end;) {
         run_item(job, i);
         job.done.fetch_add(1, std::memory_order_release);
       }
     }
     in_item_ = false;
-    return ran;
   }
 
   static void run_inline(Index n, ItemFunction body, bool flush) {
@@ -228,6 +211,7 @@ class ThreadPool {
     omp_set_num_threads(1);  // Eigen products inside items stay sequential
 #endif
     std::uint32_t seen = epoch_.load();
+    using Clock = std::chrono::steady_clock;
     while (true) {
       // Loops come back to back (a SAC update runs a hundred of them): spin for a moment, then
       // keep yielding the core (to whatever else wants it, the caller included) for up to
@@ -273,7 +257,6 @@ class ThreadPool {
   std::atomic<int> sleepers_{0};
   std::atomic<int> inside_{0};
   std::atomic<bool> stop_{false};
-  ParallelGovernor governor_;  // used under run_mutex_
   static inline thread_local bool in_item_ = false;
 };
 
