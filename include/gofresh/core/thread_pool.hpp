@@ -138,7 +138,10 @@ class ThreadPool {
 
  private:
   static constexpr int kMaxBlocks = 64;
-  static constexpr std::chrono::microseconds kYieldFor{2000};
+  // A yielding worker still takes its process's share of the CPU from the caller when other
+  // sessions compete (autogroup scheduling): beside two busy processes in sessions of their
+  // own, 200 us instead of 2 ms gave SAC on two threads 8-27% more, idle the same.
+  static constexpr std::chrono::microseconds kYieldFor{200};
 
   // The items of one thread's block not yet claimed: [next, end).
   struct alignas(64) Block {
