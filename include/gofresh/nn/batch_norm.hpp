@@ -118,8 +118,11 @@ class BatchNorm1d {
   /// (the Siamese RNet's two sides) run at the same time from the same starting statistics.
   /// @pre the last forward was in training mode; `before` has as many features
   void rebase_running_statistics(const BatchNorm1d& before) {
-    GOFRESH_EXPECTS(batch_size_ > 1 && before.features() == features(),
+    GOFRESH_EXPECTS(batch_size_ > 1,
                     "BatchNorm1d::rebase_running_statistics: no training forward to redo");
+    GOFRESH_EXPECTS(before.features() == features(),
+                    cat("BatchNorm1d::rebase_running_statistics: ", before.features(),
+                        " features in the layer given, ", features(), " here"));
     update_running_statistics(before.running_mean_, before.running_var_);
   }
 
