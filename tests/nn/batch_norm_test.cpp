@@ -67,6 +67,11 @@ TEST_CASE("BatchNorm1d: rebase_running_statistics redoes the update from another
   (void)sequential.forward(b);
   CHECK(second.running_mean() == sequential.running_mean());
   CHECK(second.running_var() == sequential.running_var());
+  // A layer of another size is refused by name of both sizes.
+  BatchNorm1d<double> wider(4);
+  (void)second.forward(b);
+  CHECK_THROWS_WITH(second.rebase_running_statistics(wider),
+                    Catch::Matchers::Contains("4 features") && Catch::Matchers::Contains("3 here"));
   // After an evaluation-mode forward there is no training update to redo.
   second.set_training(false);
   (void)second.forward(a);
