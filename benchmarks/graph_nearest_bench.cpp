@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "graph_fixtures.hpp"
+#include "load_adaptation_counters.hpp"
 
 namespace {
 
@@ -62,6 +63,7 @@ void BM_NearestDefaultThreads(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(gofresh::nearest_nodes(model, emb, nodes, true, 2).out.data());
   count_pairs(state, emb, nodes);
+  gofresh::bench::count_load_adaptation(state);
 }
 BENCHMARK(BM_NearestDefaultThreads)
     ->Arg(1)

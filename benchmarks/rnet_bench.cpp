@@ -14,6 +14,8 @@
 #include <gofresh/reachability/node_query.hpp>
 #include <gofresh/reachability/rnet.hpp>
 
+#include "load_adaptation_counters.hpp"
+
 namespace {
 
 using gofresh::Matrix;
@@ -45,6 +47,7 @@ void BM_RNetTrainStep(benchmark::State& state) {
   state.SetLabel(name_of(state.range(0)));
   state.counters["pairs/s"] = benchmark::Counter(static_cast<double>(state.iterations() * 512),
                                                  benchmark::Counter::kIsRate);
+  gofresh::bench::count_load_adaptation(state);
 }
 BENCHMARK(BM_RNetTrainStep)
     ->ArgsProduct({{0, 1}, {1, 2}})

@@ -5,7 +5,10 @@
 // BM_SACUpdate/<batch>/<threads> reports updates/s (items_per_second). Also reported, in the
 // same binary, the plain version without the critic's input-only backward in the actor step
 // (BM_SACUpdateFullBackward: the critic's full backward with parameter gradients, as autograd
-// computes them), to show what that saves.
+// computes them), to show what that saves. BM_SACUpdateWorkersAlways runs with the thread
+// pool's load adaptation off (every loop on both threads), to compare with the default under a
+// competing load (benchmarks/under_load.sh); the counters workers / probes / switches show what
+// the adaptation chose.
 //
 // benchmarks/torch_sac_bench.py times the same networks and update in PyTorch 1.13 on CPU
 // (Debian's python3-torch with libopenblas0-openmp). Measured on the 2-core development
@@ -19,6 +22,8 @@
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/rl/networks.hpp>
 #include <gofresh/rl/sac.hpp>
+
+#include "load_adaptation_counters.hpp"
 
 namespace {
 
@@ -67,15 +72,26 @@ void run(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.counters["samples/s"] = benchmark::Counter(static_cast<double>(state.iterations() * batch),
                                                    benchmark::Counter::kIsRate);
+  gofresh::bench::count_load_adaptation(state);
 }
 
 void BM_SACUpdate(benchmark::State& state) { run<gofresh::TwinCritic<float>>(state); }
+// Every loop on the workers, the pool's load adaptation off.
+void BM_SACUpdateWorkersAlways(benchmark::State& state) {
+  gofresh::set_adapt_to_load(false);
+  run<gofresh::TwinCritic<float>>(state);
+  gofresh::set_adapt_to_load(true);
+}
 void BM_SACUpdateFullBackward(benchmark::State& state) { run<FullBackwardCritic<float>>(state); }
 
 }  // namespace
 
 BENCHMARK(BM_SACUpdate)
     ->ArgsProduct({{256, 2048}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SACUpdateWorkersAlways)
+    ->ArgsProduct({{256, 2048}, {2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SACUpdateFullBackward)

@@ -8,10 +8,11 @@
 #                            "/usr/bin/python3 benchmarks/torch_sac_bench.py"
 #
 # A program that is not a Google Benchmark binary must print lines "name ... value unit/s".
-# MIN_TIME (seconds per benchmark, default 2) and LOADS (default "0 1 2") adjust the run.
+# MIN_TIME (seconds per benchmark, default 20: the thread pool's load adaptation probes its
+# first choice after 2 s and settles within about 15) and LOADS (default "0 1 2") adjust the run.
 set -euo pipefail
 
-min_time=${MIN_TIME:-2}
+min_time=${MIN_TIME:-20}
 loads=${LOADS:-"0 1 2"}
 nice_level=${NICE:-0}
 pids=()
@@ -33,8 +34,12 @@ for load in $loads; do
     if [[ "$("${cmd[0]}" --help 2>&1 || true)" == *benchmark_filter* ]]; then
       "${cmd[@]}" --benchmark_min_time="$min_time" --benchmark_format=console 2>/dev/null |
         awk -v load="$load" -v prog="$(basename "${cmd[0]}")" '
-          /^BM_/ { rate = ""; for (i = 1; i <= NF; ++i) if ($i ~ /=/) rate = $i;
-                   printf "| %s | %s | %s | %s |\n", load, prog, $1, rate }'
+          /^BM_/ { rate = ""; mode = "";
+                   for (i = 1; i <= NF; ++i) {
+                     if ($i ~ /(\/s|per_second)=/) rate = $i;
+                     if ($i == "workers=0") mode = " (ended on the caller alone)";
+                   }
+                   printf "| %s | %s | %s | %s%s |\n", load, prog, $1, rate, mode }'
     else
       "${cmd[@]}" | awk -v load="$load" -v prog="$(basename "${cmd[-1]}")" \
         'NF >= 3 { name = $1; for (i = 2; i <= NF - 2; ++i) name = name " " $i;

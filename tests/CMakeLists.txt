@@ -22,6 +22,7 @@ gofresh_add_test(core_test
   core/random_test.cpp
   core/archive_test.cpp
   core/parallel_test.cpp
+  core/load_adaptation_test.cpp
   core/floating_point_test.cpp
   core/fields_test.cpp)
 

@@ -37,6 +37,16 @@ inline void set_num_threads(int n) {
 #endif
 }
 
+/// Lets parallel loops run on the calling thread alone while that measures faster than the
+/// workers, as some competing loads make it (see load_adaptation.hpp); on by default. Off,
+/// every loop of more than one item uses all threads. Results are the same either way.
+inline void set_adapt_to_load(bool on) { detail::ThreadPool::instance().set_adapt_to_load(on); }
+
+/// Whether parallel loops adapt to the machine's load (set_adapt_to_load).
+[[nodiscard]] inline bool adapts_to_load() {
+  return detail::ThreadPool::instance().adapts_to_load();
+}
+
 /// Calls `body(i)` for every i in [0, n), possibly in parallel (see thread_pool.hpp). The first
 /// exception thrown by any call is rethrown on the calling thread after the loop. Every call
 /// runs under the calling thread's subnormal mode (see floating_point.hpp), with Eigen's own

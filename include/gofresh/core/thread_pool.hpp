@@ -9,6 +9,9 @@
 /// others do its block. The caller waits only for items already claimed. Workers spin briefly
 /// between loops (a SAC update runs a hundred of them back to back), then sleep.
 ///
+/// Where its workers measure slower than the caller alone (some competing loads make them so),
+/// the pool runs loops on the caller: see load_adaptation.hpp.
+///
 /// OpenMP's fork-join teams instead wait at every loop's end for every thread of the team, so
 /// one thread that has lost its core stalls each loop for a scheduler time slice: with one
 /// competing busy process on two cores, two OpenMP threads ran SAC updates 3x slower than one.
@@ -26,6 +29,7 @@
 #include <vector>
 
 #include "gofresh/core/floating_point.hpp"
+#include "gofresh/core/load_adaptation.hpp"
 #include "gofresh/core/types.hpp"
 
 #if defined(_OPENMP)
@@ -49,6 +53,11 @@ class ItemFunction {
       F& f) noexcept
       : object_(&f), call_([](void* o, Index i) { (*static_cast<F*>(o))(i); }) {}
   void operator()(Index i) const { call_(object_, i); }
+  /// Identifies the loop body's type and an item count, for timing the same loop twice.
+  [[nodiscard]] std::uint64_t key(Index n) const noexcept {
+    return static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(call_)) ^
+           (static_cast<std::uint64_t>(n) * 0x9e3779b97f4a7c15ULL);
+  }
 
  private:
   void* object_;
@@ -104,7 +113,24 @@ class ThreadPool {
     if (threads == threads_.load()) return;
     stop_workers();
     threads_.store(threads);
+    adaptation_ = LoadAdaptation{};
     start_workers();
+  }
+
+  /// Whether loops may run on the caller alone where that measures faster (load_adaptation.hpp).
+  void set_adapt_to_load(bool on) {
+    const std::lock_guard lock(run_mutex_);
+    adapt_ = on;
+    adaptation_ = LoadAdaptation{};
+  }
+  [[nodiscard]] bool adapts_to_load() {
+    const std::lock_guard lock(run_mutex_);
+    return adapt_;
+  }
+  /// A copy of the adaptation's state (its choice, probes and switches so far).
+  [[nodiscard]] LoadAdaptation adaptation() {
+    const std::lock_guard lock(run_mutex_);
+    return adaptation_;
   }
 
   /// Calls body(i) for every i in [0, n) on the calling thread and the workers, each call under
@@ -116,6 +142,12 @@ class ThreadPool {
     std::unique_lock lock(run_mutex_, std::defer_lock);
     if (n == 1 || in_item_ || workers_.empty() || !lock.try_lock()) {
       run_inline(n, body, flush);
+      return;
+    }
+    const double start = seconds_now();
+    if (adapt_ && !adaptation_.use_workers(start)) {
+      run_inline(n, body, flush);
+      adaptation_.record(body.key(n), seconds_now() - start);
       return;
     }
     Job job{body, n, flush, std::min(threads_.load(), kMaxBlocks)};
@@ -134,6 +166,7 @@ class ThreadPool {
     job_.store(nullptr);
     while (inside_.load() > 0) std::this_thread::yield();
     if (job.error) std::rethrow_exception(job.error);
+    if (adapt_) adaptation_.record(body.key(n), seconds_now() - start);
   }
 
  private:
@@ -169,6 +202,11 @@ class ThreadPool {
   };
 
   explicit ThreadPool(int threads) : threads_(threads) { start_workers(); }
+
+  static double seconds_now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
 
   static void run_item(Job& job, Index i) noexcept {
     try {
@@ -255,6 +293,8 @@ class ThreadPool {
   std::atomic<int> threads_;
   std::vector<std::thread> workers_;
   std::mutex run_mutex_;  // one loop at a time uses the workers
+  bool adapt_ = true;     // guarded by run_mutex_, as is adaptation_
+  LoadAdaptation adaptation_;
   std::atomic<Job*> job_{nullptr};
   std::atomic<std::uint32_t> epoch_{0};
   std::atomic<int> sleepers_{0};
