@@ -90,28 +90,29 @@ class LoadAdaptation {
     void clear() { slots_.fill(Entry{}); }
 
     void add(std::uint64_t key, double seconds) {
-      if (Entry* e = find(key, true)) {
-        e->key = key;
-        ++e->count;
-        e->seconds += seconds;
-      }
+      const std::size_t k = slot(key);
+      if (k == kSlots) return;  // full: the common loops arrive first
+      Entry& e = slots_[k];
+      e.key = key;
+      ++e.count;
+      e.seconds += seconds;
     }
 
     [[nodiscard]] const Entry* lookup(std::uint64_t key) const {
-      return const_cast<Window*>(this)->find(key, false);
+      const std::size_t k = slot(key);
+      return k < kSlots && slots_[k].count > 0 ? &slots_[k] : nullptr;
     }
     [[nodiscard]] const std::array<Entry, kSlots>& slots() const { return slots_; }
 
    private:
-    // Open addressing; a full table drops new loops (the common ones arrive first).
-    Entry* find(std::uint64_t key, bool insert) {
+    // Open addressing: the key's slot, or the empty one where it would go, or kSlots if full.
+    [[nodiscard]] std::size_t slot(std::uint64_t key) const {
       const std::uint64_t h = (key ^ (key >> 29)) * 0x9e3779b97f4a7c15ULL;
       for (std::size_t k = 0; k < kSlots; ++k) {
-        Entry& e = slots_[(h + k) % kSlots];
-        if (e.count > 0 && e.key == key) return &e;
-        if (e.count == 0) return insert ? &e : nullptr;
+        const std::size_t i = (h + k) % kSlots;
+        if (slots_[i].count == 0 || slots_[i].key == key) return i;
       }
-      return nullptr;
+      return kSlots;
     }
 
     std::array<Entry, kSlots> slots_{};
@@ -119,8 +120,9 @@ class LoadAdaptation {
 
   Window& window(bool workers) { return windows_[workers ? 1 : 0]; }
 
+  // Each phase ends at the first loop after its end time, however long ago that was.
   void advance(double now) {
-    while (now >= phase_end_) {
+    if (now >= phase_end_) {
       switch (phase_) {
         case Phase::kExploit:
           phase_ = Phase::kSettle;

@@ -144,7 +144,7 @@ class ThreadPool {
       run_inline(n, body, flush);
       return;
     }
-    const double start = seconds_now();
+    const double start = adapt_ ? seconds_now() : 0;
     if (adapt_ && !adaptation_.use_workers(start)) {
       run_inline(n, body, flush);
       adaptation_.record(body.key(n), seconds_now() - start);
