@@ -10,12 +10,20 @@
 // gofresh's thread pool, as the layers do; BM_*Whole runs one 256 x 256 x 2048 product on
 // one thread, the shape a plain implementation would hand to its BLAS.
 //
+// BM_LayersChunked runs the same blocks through the layers' own products (nn/gemm.hpp:
+// Eigen's kernel and blocking, the packing buffers kept per thread); the *FreshPages runs fix
+// malloc's mmap threshold below the packing buffers' 256 KB, so that every buffer Eigen
+// allocates comes as fresh pages from the kernel and goes back at its free, which is what
+// glibc's heap trimming does to some programs (it depends on what else they allocated).
+//
 // Reports GFLOP/s (2 M N K per product) in the counter "GFLOP/s".
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/core/random.hpp>
 #include <gofresh/core/types.hpp>
+#include <gofresh/nn/gemm.hpp>
 
 #if defined(GOFRESH_BENCH_HAS_CBLAS)
 #include <cblas.h>
@@ -86,6 +94,36 @@ void run_chunked(benchmark::State& state) {
 }
 
 void BM_EigenChunked(benchmark::State& state) { run_chunked<eigen_block>(state); }
+
+// The same products through nn/gemm.hpp, as the layers run them.
+void layers_block(Operands& o, Product p, Index c0, Index n) {
+  switch (p) {
+    case Product::kForward:
+      gofresh::nn::gemm_assign(o.out.middleCols(c0, n), o.w, o.x.middleCols(c0, n));
+      break;
+    case Product::kInputGradient:
+      gofresh::nn::gemm_assign(o.out.middleCols(c0, n), o.w.transpose(), o.dy.middleCols(c0, n));
+      break;
+    case Product::kWeightGradient:
+      gofresh::nn::gemm_assign(o.dw_parts[static_cast<std::size_t>(c0 / kChunk)],
+                               o.dy.middleCols(c0, n), o.x.middleCols(c0, n).transpose());
+      break;
+  }
+}
+
+void BM_LayersChunked(benchmark::State& state) { run_chunked<layers_block>(state); }
+
+// Every allocation of at least 128 KB mapped afresh and unmapped at its free. Registered last:
+// the setting stays for the rest of the process.
+void fresh_pages() { mallopt(M_MMAP_THRESHOLD, 128 * 1024); }
+void BM_EigenChunkedFreshPages(benchmark::State& state) {
+  fresh_pages();
+  run_chunked<eigen_block>(state);
+}
+void BM_LayersChunkedFreshPages(benchmark::State& state) {
+  fresh_pages();
+  run_chunked<layers_block>(state);
+}
 
 void BM_EigenWhole(benchmark::State& state) {
   const auto p = static_cast<Product>(state.range(0));
@@ -176,10 +214,13 @@ void whole_args(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_EigenChunked)->Apply(chunked_args);
+BENCHMARK(BM_LayersChunked)->Apply(chunked_args);
 BENCHMARK(BM_EigenWhole)->Apply(whole_args);
 #if defined(GOFRESH_BENCH_HAS_CBLAS)
 BENCHMARK(BM_OpenBLASChunked)->Apply(chunked_args);
 BENCHMARK(BM_OpenBLASWhole)->Apply(whole_args);
 #endif
+BENCHMARK(BM_EigenChunkedFreshPages)->Apply(chunked_args);
+BENCHMARK(BM_LayersChunkedFreshPages)->Apply(chunked_args);
 
 BENCHMARK_MAIN();

@@ -28,6 +28,7 @@ gofresh_add_test(core_test
 
 gofresh_add_test(nn_test
   nn/linear_test.cpp
+  nn/gemm_test.cpp
   nn/batch_norm_test.cpp
   nn/activations_test.cpp
   nn/mlp_test.cpp

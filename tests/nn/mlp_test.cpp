@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 #include <gofresh/nn/adam.hpp>
 #include <gofresh/nn/mlp.hpp>
 
@@ -32,6 +34,58 @@ TEST_CASE("MLP: composed gradients match finite differences", "[nn][mlp][gradien
     const auto r = gofresh::test::check_module_gradients(mlp, x, rng);
     CHECK(r.max_param_error < 1e-6);
     CHECK(r.max_input_error < 1e-6);
+  }
+}
+
+namespace {
+
+// ReLU without the chunked form, so that an MLP of it runs each layer in a loop of its own.
+template <gofresh::Scalar S>
+class UnfusedReLU {
+ public:
+  using scalar_type = S;
+  const Matrix<S>& forward(const Matrix<S>& x) { return relu_.forward(x); }
+  const Matrix<S>& backward(const Matrix<S>& dy) { return relu_.backward(dy); }
+  void set_training(bool) noexcept {}
+  [[nodiscard]] bool is_training() const noexcept { return true; }
+  [[nodiscard]] std::vector<Parameter<S>> parameters() { return {}; }
+  [[nodiscard]] std::vector<Buffer<S>> buffers() { return {}; }
+
+ private:
+  ReLU<S> relu_;
+};
+
+bool same_bits(const Matrix<float>& a, const Matrix<float>& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("MLP: activations fused into the Linear loops give the same bits as separate layers",
+          "[nn][mlp]") {
+  for (const auto batch : {7, 256, 600}) {  // one chunk, two half chunks, several chunks
+    CAPTURE(batch);
+    const MLPConfig config{
+        .input_dim = 9, .hidden = {48, 40}, .output_dim = 3, .init = Init::kXavierUniform};
+    Rng rng_a(5), rng_b(5), rng_x(6);
+    MLP<float, ReLU> fused(config, rng_a);
+    MLP<float, UnfusedReLU> plain(config, rng_b);
+    const Matrix<float> x = gofresh::test::random_matrix(rng_x, 9, batch).cast<float>();
+    const Matrix<float> dy = gofresh::test::random_matrix(rng_x, 3, batch).cast<float>();
+    CHECK(same_bits(fused.forward(x), plain.forward(x)));
+    CHECK(same_bits(fused.backward(dy, true), plain.backward(dy, true)));
+    auto pf = fused.parameters();
+    auto pp = plain.parameters();
+    REQUIRE(pf.size() == pp.size());
+    for (std::size_t i = 0; i < pf.size(); ++i) CHECK(same_bits(*pf[i].grad, *pp[i].grad));
+    CHECK(same_bits(fused.input_gradient(dy), plain.input_gradient(dy)));
+    // The last layer's chunks with an epilogue: each chunk visited once, with the output.
+    Matrix<float> seen = Matrix<float>::Zero(3, batch);
+    fused.forward(x, [&](const Matrix<float>& y, gofresh::Index c0, gofresh::Index n) {
+      seen.middleCols(c0, n) += y.middleCols(c0, n);
+    });
+    CHECK(same_bits(seen, plain.forward(x)));
   }
 }
 

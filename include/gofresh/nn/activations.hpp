@@ -19,22 +19,32 @@ class Elementwise {
   using scalar_type = S;
 
   const Matrix<S>& forward(const Matrix<S>& x) {
-    y_.resize(x.rows(), x.cols());
-    for_each_batch_chunk(x.cols(), [&](Index, Index c0, Index n) {
-      y_.middleCols(c0, n) = Op::value(x.middleCols(c0, n).array()).matrix();
-    });
+    begin_forward(x.rows(), x.cols());
+    for_each_batch_chunk(x.cols(), [&](Index, Index c0, Index n) { forward_chunk(x, c0, n); });
     return y_;
   }
   const Matrix<S>& forward(Matrix<S>&&) = delete;
 
   const Matrix<S>& backward(const Matrix<S>& dy) {
-    dx_.resize(dy.rows(), dy.cols());
-    for_each_batch_chunk(dy.cols(), [&](Index, Index c0, Index n) {
-      dx_.middleCols(c0, n) =
-          Op::backward(dy.middleCols(c0, n).array(), y_.middleCols(c0, n).array()).matrix();
-    });
+    begin_backward(dy.rows(), dy.cols());
+    for_each_batch_chunk(dy.cols(), [&](Index, Index c0, Index n) { backward_chunk(dy, c0, n); });
     return dx_;
   }
+
+  // The chunked form, for a layer that applies this one to each chunk of its own output while
+  // the chunk is still in cache (MLP fuses it into the Linear before it): begin_forward, then
+  // forward_chunk for every chunk of the batch; the same for backward.
+  void begin_forward(Index rows, Index cols) { y_.resize(rows, cols); }
+  void forward_chunk(const Matrix<S>& x, Index c0, Index n) {
+    y_.middleCols(c0, n) = Op::value(x.middleCols(c0, n).array()).matrix();
+  }
+  void begin_backward(Index rows, Index cols) { dx_.resize(rows, cols); }
+  void backward_chunk(const Matrix<S>& dy, Index c0, Index n) {
+    dx_.middleCols(c0, n) =
+        Op::backward(dy.middleCols(c0, n).array(), y_.middleCols(c0, n).array()).matrix();
+  }
+  /// dL/dx of the last backward.
+  [[nodiscard]] const Matrix<S>& input_grad() const noexcept { return dx_; }
 
   void set_training(bool) noexcept {}
   [[nodiscard]] bool is_training() const noexcept { return true; }

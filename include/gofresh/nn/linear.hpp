@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
+#include "gofresh/nn/gemm.hpp"
 #include "gofresh/nn/parameter.hpp"
 
 namespace gofresh::nn {
@@ -61,24 +63,40 @@ class Linear {
 
   /// Computes W x + b. Keeps a reference to `x` for backward.
   /// @pre x.rows() == in_dim()
-  const Matrix<S>& forward(const Matrix<S>& x) {
+  const Matrix<S>& forward(const Matrix<S>& x) { return forward(x, kNoEpilogue); }
+  const Matrix<S>& forward(Matrix<S>&&) = delete;  // backward needs x to outlive the call
+
+  /// As forward(x), then `then(output(), first_col, num_cols)` on each batch chunk right after
+  /// its product, by the thread that computed it (to apply the next element-wise layer while
+  /// the chunk is in cache; chunks as for_each_batch_chunk cuts them).
+  template <class Epilogue>
+  const Matrix<S>& forward(const Matrix<S>& x, Epilogue&& then) {
     GOFRESH_ASSERT(x.rows() == in_dim());
     x_ = &x;
     y_.resize(out_dim(), x.cols());
     for_each_batch_chunk(x.cols(), [&](Index, Index c0, Index n) {
       // Starting from the bias saves the zero-fill that a plain product assignment does.
       y_.middleCols(c0, n).colwise() = b_.col(0);
-      y_.middleCols(c0, n).noalias() += w_ * x.middleCols(c0, n);
+      gemm_add(y_.middleCols(c0, n), w_, x.middleCols(c0, n));
+      then(std::as_const(y_), c0, n);
     });
     return y_;
   }
-  const Matrix<S>& forward(Matrix<S>&&) = delete;  // backward needs x to outlive the call
+  template <class Epilogue>
+  const Matrix<S>& forward(Matrix<S>&&, Epilogue&&) = delete;
 
   /// Accumulates dL/dW and dL/db and returns dL/dx for the last forward.
   const Matrix<S>& backward(const Matrix<S>& dy) { return backward(dy, true); }
 
   /// As backward(dy), computing dL/dx only if `input_grad` (the returned matrix is then empty).
   const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad) {
+    return backward(dy, input_grad, kNoEpilogue);
+  }
+
+  /// As backward(dy, input_grad), then `then(dx, first_col, num_cols)` on each chunk of dL/dx
+  /// right after its product (only if `input_grad`).
+  template <class Epilogue>
+  const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad, Epilogue&& then) {
     GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
     const Matrix<S>& x = *x_;
     // dW = dy x^T reduces over the batch: each column chunk computes its partial product, then
@@ -87,9 +105,13 @@ class Linear {
     parts_w_.resize(static_cast<std::size_t>(chunks));
     if (input_grad) dx_.resize(in_dim(), x.cols());
     for_each_batch_chunk(x.cols(), [&](Index c, Index c0, Index n) {
-      parts_w_[static_cast<std::size_t>(c)].noalias() =
-          dy.middleCols(c0, n) * x.middleCols(c0, n).transpose();
-      if (input_grad) dx_.middleCols(c0, n).noalias() = w_.transpose() * dy.middleCols(c0, n);
+      Matrix<S>& part = parts_w_[static_cast<std::size_t>(c)];
+      part.resize(out_dim(), in_dim());
+      gemm_assign(part, dy.middleCols(c0, n), x.middleCols(c0, n).transpose());
+      if (input_grad) {
+        gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy.middleCols(c0, n));
+        then(std::as_const(dx_), c0, n);
+      }
     });
     // The partial products in chunk order, a block of dW's columns per work item.
     parallel_for_chunks(dw_.cols(), kReduceColumns, [&](Index, Index b, Index e) {
@@ -102,11 +124,16 @@ class Linear {
 
   /// dL/dx for the last forward without touching the parameter gradients (for a network that
   /// is differentiated with respect to its input only, e.g. a critic in the actor's loss).
-  const Matrix<S>& input_gradient(const Matrix<S>& dy) {
+  const Matrix<S>& input_gradient(const Matrix<S>& dy) { return input_gradient(dy, kNoEpilogue); }
+
+  /// As input_gradient(dy), then `then(dx, first_col, num_cols)` on each chunk of the result.
+  template <class Epilogue>
+  const Matrix<S>& input_gradient(const Matrix<S>& dy, Epilogue&& then) {
     GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
     dx_.resize(in_dim(), dy.cols());
     for_each_batch_chunk(dy.cols(), [&](Index, Index c0, Index n) {
-      dx_.middleCols(c0, n).noalias() = w_.transpose() * dy.middleCols(c0, n);
+      gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy.middleCols(c0, n));
+      then(std::as_const(dx_), c0, n);
     });
     return dx_;
   }
@@ -131,6 +158,7 @@ class Linear {
   [[nodiscard]] const Matrix<S>& bias_grad() const noexcept { return db_; }
 
  private:
+  static constexpr auto kNoEpilogue = [](const Matrix<S>&, Index, Index) {};
   // Columns of dW per work item when summing the per-chunk partial products.
   static constexpr Index kReduceColumns = 64;
 

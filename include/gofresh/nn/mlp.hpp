@@ -2,6 +2,7 @@
 /// Multi-layer perceptron composed at compile time from a normalisation and an activation.
 #pragma once
 
+#include <concepts>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -64,28 +65,59 @@ class MLP {
   /// expression may be passed. Returns `output_dim x batch`.
   template <class Derived>
   const Matrix<S>& forward(const Eigen::MatrixBase<Derived>& x) {
+    return forward(x, [](const Matrix<S>&, Index, Index) {});
+  }
+
+  /// As forward(x), then `then(output(), first_col, num_cols)` on each batch chunk of the
+  /// output right after its product (see Linear::forward), e.g. to apply an activation.
+  template <class Derived, class Epilogue>
+  const Matrix<S>& forward(const Eigen::MatrixBase<Derived>& x, Epilogue&& then) {
     GOFRESH_EXPECTS(x.rows() == input_dim(),
                     cat("MLP: input has ", x.rows(), " rows, expected ", input_dim()));
     input_ = x;
     const Matrix<S>* h = &input_;
     for (std::size_t i = 0; i < act_.size(); ++i) {
-      h = &linear_[i].forward(*h);
-      h = &norm_[i].forward(*h);
-      h = &act_[i].forward(*h);
+      if constexpr (kFused) {
+        // The activation runs on each chunk of the product right after it, while it is in
+        // cache, in the same parallel loop: the same operations on the same values.
+        act_[i].begin_forward(linear_[i].out_dim(), h->cols());
+        linear_[i].forward(*h, [&a = act_[i]](const Matrix<S>& y, Index c0, Index n) {
+          a.forward_chunk(y, c0, n);
+        });
+        h = &act_[i].output();
+      } else {
+        h = &linear_[i].forward(*h);
+        h = &norm_[i].forward(*h);
+        h = &act_[i].forward(*h);
+      }
     }
-    return linear_.back().forward(*h);
+    return linear_.back().forward(*h, then);
   }
 
   /// Back-propagates dL/dy of the last forward, accumulating parameter gradients. Returns
   /// dL/dx if `input_grad`, otherwise an empty matrix (saving the first layer's product).
   const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad = false) {
-    const Matrix<S>* g = &linear_.back().backward(dy, !act_.empty() || input_grad);
-    for (std::size_t i = act_.size(); i-- > 0;) {
-      g = &act_[i].backward(*g);
-      g = &norm_[i].backward(*g);
-      g = &linear_[i].backward(*g, i > 0 || input_grad);
+    if constexpr (kFused) {
+      // Each hidden activation's backward runs on the chunks of the Linear after it.
+      const Matrix<S>* g = &dy;
+      for (std::size_t i = act_.size(); i > 0; --i) {
+        auto& a = act_[i - 1];
+        a.begin_backward(linear_[i].in_dim(), g->cols());
+        linear_[i].backward(*g, true, [&a](const Matrix<S>& dx, Index c0, Index n) {
+          a.backward_chunk(dx, c0, n);
+        });
+        g = &a.input_grad();
+      }
+      return linear_[0].backward(*g, input_grad);
+    } else {
+      const Matrix<S>* g = &linear_.back().backward(dy, !act_.empty() || input_grad);
+      for (std::size_t i = act_.size(); i-- > 0;) {
+        g = &act_[i].backward(*g);
+        g = &norm_[i].backward(*g);
+        g = &linear_[i].backward(*g, i > 0 || input_grad);
+      }
+      return *g;
     }
-    return *g;
   }
 
   /// dL/dx for the last forward, leaving the parameter gradients alone. Only for networks
@@ -93,12 +125,24 @@ class MLP {
   const Matrix<S>& input_gradient(const Matrix<S>& dy) {
     static_assert(std::is_same_v<Norm<S>, NoNorm<S>>,
                   "MLP::input_gradient: only for networks without normalisation");
-    const Matrix<S>* g = &linear_.back().input_gradient(dy);
-    for (std::size_t i = act_.size(); i-- > 0;) {
-      g = &act_[i].backward(*g);
-      g = &linear_[i].input_gradient(*g);
+    if constexpr (!kFused) {
+      const Matrix<S>* g = &linear_.back().input_gradient(dy);
+      for (std::size_t i = act_.size(); i-- > 0;) {
+        g = &act_[i].backward(*g);
+        g = &linear_[i].input_gradient(*g);
+      }
+      return *g;
+    } else {
+      const Matrix<S>* g = &dy;
+      for (std::size_t i = act_.size(); i > 0; --i) {
+        auto& a = act_[i - 1];
+        a.begin_backward(linear_[i].in_dim(), g->cols());
+        linear_[i].input_gradient(
+            *g, [&a](const Matrix<S>& dx, Index c0, Index n) { a.backward_chunk(dx, c0, n); });
+        g = &a.input_grad();
+      }
+      return linear_[0].input_gradient(*g);
     }
-    return *g;
   }
 
   /// Output of the last forward.
@@ -144,6 +188,17 @@ class MLP {
     }
     f(linear_.back(), std::to_string(k));
   }
+
+  // Without normalisation, and with an activation that offers the chunked form (Tanh, ReLU),
+  // each activation runs inside the parallel loop of the Linear next to it.
+  static constexpr bool kFused =
+      std::is_same_v<Norm<S>, NoNorm<S>> && requires(Activation<S> & a, const Matrix<S>& m) {
+    a.begin_forward(Index{1}, Index{1});
+    a.forward_chunk(m, Index{0}, Index{1});
+    a.begin_backward(Index{1}, Index{1});
+    a.backward_chunk(m, Index{0}, Index{1});
+    { a.input_grad() } -> std::same_as<const Matrix<S>&>;
+  };
 
   MLPConfig config_;
   std::vector<Linear<S>> linear_;

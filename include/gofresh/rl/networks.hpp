@@ -108,7 +108,7 @@ class GaussianActor {
   template <class D1, class D2>
   const Matrix<S>& act(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal) {
     trunk_forward(obs, goal);
-    const Matrix<S>& mean = mean_.forward(trunk_out_);
+    const Matrix<S>& mean = mean_.forward(trunk_out());
     deterministic_.resize(mean.rows(), mean.cols());
     nn::for_each_batch_chunk(mean.cols(), [&](Index, Index c0, Index n) {
       deterministic_.middleCols(c0, n) = mean.middleCols(c0, n).array().tanh().matrix();
@@ -123,7 +123,7 @@ class GaussianActor {
                     cat("GaussianActor::sample: noise is ", noise.rows(), " x ", noise.cols(),
                         ", expected ", act_dim(), " x ", obs.cols()));
     trunk_forward(obs, goal);
-    sample_.forward(mean_.forward(trunk_out_), log_std_.forward(trunk_out_), noise);
+    sample_.forward(mean_.forward(trunk_out()), log_std_.forward(trunk_out()), noise);
   }
 
   [[nodiscard]] const Matrix<S>& action() const noexcept { return sample_.action(); }
@@ -136,9 +136,17 @@ class GaussianActor {
   /// `d_log_prob` at the last sample.
   void backward(const Matrix<S>& d_action, const RowVector<S>& d_log_prob) {
     sample_.backward(d_action, d_log_prob);
-    trunk_grad_ = mean_.backward(sample_.mean_grad(), true);
-    trunk_grad_ += log_std_.backward(sample_.log_std_grad(), true);
-    const Matrix<S>& d_features = trunk_.backward(trunk_act_.backward(trunk_grad_), true);
+    // dL/d(trunk output) = mean's input gradient + log-std's, then through the trunk's last
+    // ReLU: both on each chunk of the log-std layer's backward, in its parallel loop.
+    const Matrix<S>& d_mean = mean_.backward(sample_.mean_grad(), true);
+    trunk_grad_.resize(d_mean.rows(), d_mean.cols());
+    trunk_act_.begin_backward(d_mean.rows(), d_mean.cols());
+    log_std_.backward(
+        sample_.log_std_grad(), true, [&](const Matrix<S>& d_log_std, Index c0, Index n) {
+          trunk_grad_.middleCols(c0, n) = d_mean.middleCols(c0, n) + d_log_std.middleCols(c0, n);
+          trunk_act_.backward_chunk(trunk_grad_, c0, n);
+        });
+    const Matrix<S>& d_features = trunk_.backward(trunk_act_.input_grad(), true);
     const Index f = config_.head_features;
     d_head_ = d_features.topRows(f);
     obs_head_.backward(d_head_);
@@ -163,8 +171,13 @@ class GaussianActor {
     GOFRESH_EXPECTS(obs.cols() == goal.cols(), cat("GaussianActor: ", obs.cols(),
                                                    " observations but ", goal.cols(), " goals"));
     detail::stack_rows(features_, obs_head_.forward(obs), goal_head_.forward(goal));
-    trunk_out_ = trunk_act_.forward(trunk_.forward(features_));
+    // The trunk's last ReLU runs on each chunk of its last product, in the same loop.
+    trunk_act_.begin_forward(trunk_.output_dim(), features_.cols());
+    trunk_.forward(features_, [this](const Matrix<S>& y, Index c0, Index n) {
+      trunk_act_.forward_chunk(y, c0, n);
+    });
   }
+  [[nodiscard]] const Matrix<S>& trunk_out() const noexcept { return trunk_act_.output(); }
 
   GoalNetworkConfig config_;
   nn::MLP<S, nn::Tanh> obs_head_, goal_head_;
@@ -172,7 +185,7 @@ class GaussianActor {
   nn::ReLU<S> trunk_act_;
   nn::Linear<S> mean_, log_std_;
   TanhGaussianSample<S> sample_;
-  Matrix<S> features_, trunk_out_, trunk_grad_, d_head_, deterministic_;
+  Matrix<S> features_, trunk_grad_, d_head_, deterministic_;
 };
 
 /// The paper's twin critic: obs and goal heads shared by two Q trunks, each
