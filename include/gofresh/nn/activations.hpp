@@ -31,14 +31,17 @@ class Elementwise {
     return dx_;
   }
 
-  // The chunked form, for a layer that applies this one to each chunk of its own output while
-  // the chunk is still in cache (MLP fuses it into the Linear before it): begin_forward, then
-  // forward_chunk for every chunk of the batch; the same for backward.
+  /// The chunked form, for a layer that applies this one to each chunk of its own output while
+  /// the chunk is still in cache (MLP fuses it into the Linear before it): begin_forward, then
+  /// forward_chunk for every chunk of the batch (any thread, disjoint columns); the same for
+  /// backward, after a forward of the same batch.
   void begin_forward(Index rows, Index cols) { y_.resize(rows, cols); }
+  /// Columns [c0, c0 + n) of the output from those of `x`.
   void forward_chunk(const Matrix<S>& x, Index c0, Index n) {
     y_.middleCols(c0, n) = Op::value(x.middleCols(c0, n).array()).matrix();
   }
   void begin_backward(Index rows, Index cols) { dx_.resize(rows, cols); }
+  /// Columns [c0, c0 + n) of dL/dx from those of `dy`.
   void backward_chunk(const Matrix<S>& dy, Index c0, Index n) {
     dx_.middleCols(c0, n) =
         Op::backward(dy.middleCols(c0, n).array(), y_.middleCols(c0, n).array()).matrix();
