@@ -1,29 +1,23 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
-#include <cstring>
 
 #include <gofresh/core/random.hpp>
 #include <gofresh/nn/gemm.hpp>
 
 #include "support/gradient_check.hpp"
+#include "support/same_bits.hpp"
 
 using gofresh::Index;
 using gofresh::Matrix;
 using gofresh::Rng;
+using gofresh::test::same_bits;
 
 namespace {
 
 template <class S>
 Matrix<S> random_of(Rng& rng, Index rows, Index cols) {
   return gofresh::test::random_matrix(rng, rows, cols).cast<S>();
-}
-
-// Bit-for-bit equality (NaN-free inputs).
-template <class S>
-bool same_bits(const Matrix<S>& a, const Matrix<S>& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(S)) == 0;
 }
 
 }  // namespace

@@ -1,14 +1,14 @@
 #include <catch2/catch.hpp>
 
-#include <cstring>
-
 #include <gofresh/nn/adam.hpp>
 #include <gofresh/nn/mlp.hpp>
 
 #include "support/gradient_check.hpp"
+#include "support/same_bits.hpp"
 
 using gofresh::Matrix;
 using gofresh::Rng;
+using gofresh::test::same_bits;
 using namespace gofresh::nn;
 
 TEST_CASE("MLP: composed gradients match finite differences", "[nn][mlp][gradient]") {
@@ -54,11 +54,6 @@ class UnfusedReLU {
  private:
   ReLU<S> relu_;
 };
-
-bool same_bits(const Matrix<float>& a, const Matrix<float>& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(float)) == 0;
-}
 
 }  // namespace
 

@@ -98,17 +98,9 @@ class MLP {
   /// dL/dx if `input_grad`, otherwise an empty matrix (saving the first layer's product).
   const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad = false) {
     if constexpr (kFused) {
-      // Each hidden activation's backward runs on the chunks of the Linear after it.
-      const Matrix<S>* g = &dy;
-      for (std::size_t i = act_.size(); i > 0; --i) {
-        auto& a = act_[i - 1];
-        a.begin_backward(linear_[i].in_dim(), g->cols());
-        linear_[i].backward(*g, true, [&a](const Matrix<S>& dx, Index c0, Index n) {
-          a.backward_chunk(dx, c0, n);
-        });
-        g = &a.input_grad();
-      }
-      return linear_[0].backward(*g, input_grad);
+      const Matrix<S>& g = back_through_hidden(
+          dy, [](Linear<S>& l, const Matrix<S>& d, auto&& then) { l.backward(d, true, then); });
+      return linear_[0].backward(g, input_grad);
     } else {
       const Matrix<S>* g = &linear_.back().backward(dy, !act_.empty() || input_grad);
       for (std::size_t i = act_.size(); i-- > 0;) {
@@ -133,15 +125,9 @@ class MLP {
       }
       return *g;
     } else {
-      const Matrix<S>* g = &dy;
-      for (std::size_t i = act_.size(); i > 0; --i) {
-        auto& a = act_[i - 1];
-        a.begin_backward(linear_[i].in_dim(), g->cols());
-        linear_[i].input_gradient(
-            *g, [&a](const Matrix<S>& dx, Index c0, Index n) { a.backward_chunk(dx, c0, n); });
-        g = &a.input_grad();
-      }
-      return linear_[0].input_gradient(*g);
+      const Matrix<S>& g = back_through_hidden(
+          dy, [](Linear<S>& l, const Matrix<S>& d, auto&& then) { l.input_gradient(d, then); });
+      return linear_[0].input_gradient(g);
     }
   }
 
@@ -187,6 +173,22 @@ class MLP {
       f(act_[i], std::to_string(k++));
     }
     f(linear_.back(), std::to_string(k));
+  }
+
+  // dL/d(output of the first Linear) from dL/dy, the fused way: for each Linear after the first,
+  // last to first, `step(linear, its dy, then)` runs its backward or input gradient with `then`
+  // applying the activation before it to each chunk of the result.
+  template <class Step>
+  const Matrix<S>& back_through_hidden(const Matrix<S>& dy, Step&& step) {
+    const Matrix<S>* g = &dy;
+    for (std::size_t i = act_.size(); i > 0; --i) {
+      auto& a = act_[i - 1];
+      a.begin_backward(linear_[i].in_dim(), g->cols());
+      step(linear_[i], *g,
+           [&a](const Matrix<S>& dx, Index c0, Index n) { a.backward_chunk(dx, c0, n); });
+      g = &a.input_grad();
+    }
+    return *g;
   }
 
   // Without normalisation, and with an activation that offers the chunked form (Tanh, ReLU),
