@@ -5,6 +5,7 @@
 #include <gofresh/rl/tanh_gaussian.hpp>
 
 #include "support/gradient_check.hpp"
+#include "support/same_bits.hpp"
 
 using gofresh::GaussianActor;
 using gofresh::GoalNetworkConfig;
@@ -13,6 +14,7 @@ using gofresh::Matrix;
 using gofresh::Rng;
 using gofresh::RowVector;
 using gofresh::TwinCritic;
+using gofresh::test::same_bits;
 
 namespace {
 
@@ -160,4 +162,56 @@ TEST_CASE("Goal networks: invalid sizes are rejected with the field's name", "[r
                     Catch::Contains("act_dim"));
   CHECK_THROWS_WITH(GaussianActor<float>({.obs_dim = 3, .act_dim = 1, .trunk_layers = 0}, rng),
                     Catch::Contains("trunk"));
+}
+
+TEST_CASE("Goal networks: the chunked form, chunks in any order, gives the plain calls' bits",
+          "[rl][networks]") {
+  const GoalNetworkConfig c{.obs_dim = 4, .goal_dim = 3, .act_dim = 2};
+  const Index n = 700;  // chunks of 256, 256 and 188
+  const Index chunks = gofresh::nn::num_batch_chunks(n);
+  const Index w = gofresh::nn::batch_chunk(n);
+  // Runs f(c, c0, cols) for every chunk, last first.
+  const auto backwards = [&](auto&& f) {
+    for (Index k = chunks; k-- > 0;) f(k, k * w, std::min(n, (k + 1) * w) - k * w);
+  };
+  Rng rng_a(11), rng_b(11), rng_x(12);
+  GaussianActor<float> actor_a(c, rng_a), actor_b(c, rng_b);
+  TwinCritic<float> critic_a(c, rng_a), critic_b(c, rng_b);
+  const Matrix<float> obs = gofresh::test::random_matrix(rng_x, 4, n).cast<float>();
+  const Matrix<float> goal = gofresh::test::random_matrix(rng_x, 3, n).cast<float>();
+  const Matrix<float> noise = gofresh::test::random_matrix(rng_x, 2, n).cast<float>();
+  const Matrix<float> d_action = gofresh::test::random_matrix(rng_x, 2, n).cast<float>();
+  const RowVector<float> d_log_prob = gofresh::test::random_matrix(rng_x, 1, n).cast<float>();
+  const Matrix<float> dq = gofresh::test::random_matrix(rng_x, 2, n).cast<float>();
+
+  actor_a.sample(obs, goal, noise);
+  actor_b.begin_sample(obs, goal, noise);
+  backwards([&](Index, Index c0, Index m) { actor_b.sample_chunk(c0, m); });
+  CHECK(same_bits(actor_a.action(), actor_b.action()));
+  CHECK(same_bits(Matrix<float>(actor_a.log_prob()), Matrix<float>(actor_b.log_prob())));
+  actor_a.backward(d_action, d_log_prob);
+  actor_b.begin_backward(d_action, d_log_prob);
+  backwards([&](Index k, Index c0, Index m) { actor_b.backward_chunk(k, c0, m); });
+  for (Index k = actor_b.reduce_items(); k-- > 0;) actor_b.reduce_item(k);
+  const auto pa = actor_a.parameters();
+  const auto pb = actor_b.parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) CHECK(same_bits(*pa[i].grad, *pb[i].grad));
+
+  const Matrix<float>& q = critic_a.forward(obs, actor_a.action(), goal);
+  critic_b.begin_forward(obs, actor_a.action(), goal);
+  backwards([&](Index, Index c0, Index m) {
+    critic_b.forward_chunk(obs, actor_a.action(), goal, c0, m);
+  });
+  CHECK(same_bits(q, critic_b.output()));
+  critic_a.backward(dq);
+  critic_b.begin_backward(dq);
+  backwards([&](Index k, Index c0, Index m) { critic_b.backward_chunk(k, c0, m); });
+  for (Index k = critic_b.reduce_items(); k-- > 0;) critic_b.reduce_item(k);
+  const auto qa = critic_a.parameters();
+  const auto qb = critic_b.parameters();
+  for (std::size_t i = 0; i < qa.size(); ++i) CHECK(same_bits(*qa[i].grad, *qb[i].grad));
+  const Matrix<float>& da = critic_a.action_gradient(dq);
+  critic_b.begin_action_gradient(dq);
+  backwards([&](Index, Index c0, Index m) { critic_b.action_gradient_chunk(c0, m); });
+  CHECK(same_bits(da, critic_b.action_grad()));
 }

@@ -8,9 +8,11 @@
 #include <gofresh/rl/evaluation.hpp>
 #include <gofresh/rl/networks.hpp>
 #include <gofresh/rl/offline_trainer.hpp>
+#include <gofresh/rl/plain_calls.hpp>
 #include <gofresh/rl/sac.hpp>
 
 #include "rl/line_world.hpp"
+#include "support/same_bits.hpp"
 #include "support/temp_dir.hpp"
 
 using gofresh::GaussianActor;
@@ -19,6 +21,7 @@ using gofresh::Index;
 using gofresh::Matrix;
 using gofresh::Rng;
 using gofresh::TwinCritic;
+using gofresh::test::same_bits;
 using Agent = gofresh::SAC<GaussianActor<float>, TwinCritic<float>>;
 
 namespace {
@@ -50,6 +53,15 @@ bool same_parameters(Agent& a, Agent& b) {
   return same(a.actor().parameters(), b.actor().parameters()) &&
          same(a.critic().parameters(), b.critic().parameters()) &&
          same(a.target_critic().parameters(), b.target_critic().parameters());
+}
+
+template <class Agent>
+std::vector<Matrix<float>> all_parameters(Agent& agent) {
+  std::vector<Matrix<float>> out;
+  for (const auto& p : agent.actor().parameters()) out.push_back(*p.value);
+  for (const auto& p : agent.critic().parameters()) out.push_back(*p.value);
+  for (const auto& p : agent.target_critic().parameters()) out.push_back(*p.value);
+  return out;
 }
 
 }  // namespace
@@ -243,4 +255,56 @@ TEST_CASE("OfflineTrainer: resuming from a checkpoint gives the same agent", "[r
     gofresh::write_file_atomic(dir / "cut.bin", bytes.substr(0, bytes.size() / 2));
     CHECK_THROWS_WITH(c.load(dir / "cut.bin"), Catch::Contains("cut.bin"));
   }
+}
+
+TEST_CASE("SAC: the update's chunked form gives the bits of the networks' plain calls",
+          "[rl][sac]") {
+  using Plain = gofresh::SAC<gofresh::PlainActorCalls<GaussianActor<float>>,
+                             gofresh::PlainCriticCalls<TwinCritic<float>>>;
+  static_assert(gofresh::ChunkedActor<GaussianActor<float>> &&
+                gofresh::ChunkedCritic<TwinCritic<float>>);
+  static_assert(!gofresh::ChunkedActor<gofresh::PlainActorCalls<GaussianActor<float>>> &&
+                !gofresh::ChunkedCritic<gofresh::PlainCriticCalls<TwinCritic<float>>>);
+  const GoalNetworkConfig nets{.obs_dim = 5, .goal_dim = 3, .act_dim = 2};
+  const int saved = gofresh::num_threads();
+  for (const Index n : {7, 256, 300, 1100}) {  // one chunk, two half chunks, a short last chunk
+    for (const int threads : {1, 2}) {
+      CAPTURE(n, threads);
+      gofresh::set_num_threads(threads);
+      Rng rng_a(3), rng_b(3), rng_x(4);
+      const gofresh::SACConfig config{.alpha = 0.2, .auto_alpha = true, .seed = 9};
+      Agent chunked(GaussianActor<float>(nets, rng_a), TwinCritic<float>(nets, rng_a), config);
+      Plain plain(gofresh::PlainActorCalls(GaussianActor<float>(nets, rng_b)),
+                  gofresh::PlainCriticCalls(TwinCritic<float>(nets, rng_b)), config);
+      gofresh::TransitionBatch<float> b;
+      b.obs.resize(5, n);
+      b.next_obs.resize(5, n);
+      b.goal.resize(3, n);
+      b.action.resize(2, n);
+      b.reward.resize(n);
+      b.not_done.resize(n);
+      for (int u = 0; u < 4; ++u) {
+        gofresh::fill_uniform(rng_x, b.obs, -1.f, 1.f);
+        gofresh::fill_uniform(rng_x, b.next_obs, -1.f, 1.f);
+        gofresh::fill_uniform(rng_x, b.goal, -1.f, 1.f);
+        gofresh::fill_uniform(rng_x, b.action, -1.f, 1.f);
+        gofresh::fill_uniform(rng_x, b.reward, -1.f, 0.f);
+        for (Index k = 0; k < n; ++k) b.not_done(k) = k % 5 == 0 ? 0.f : 1.f;
+        const auto mc = chunked.update(b);
+        const auto mp = plain.update(b);
+        CHECK(mc.critic_loss == mp.critic_loss);
+        CHECK(mc.actor_loss == mp.actor_loss);
+        CHECK(mc.q_mean == mp.q_mean);
+        CHECK(mc.target_mean == mp.target_mean);
+        CHECK(mc.log_prob == mp.log_prob);
+        CHECK(mc.alpha == mp.alpha);
+      }
+      const auto pc = all_parameters(chunked);
+      const auto pp = all_parameters(plain);
+      REQUIRE(pc.size() == pp.size());
+      for (std::size_t i = 0; i < pc.size(); ++i) CHECK(same_bits(pc[i], pp[i]));
+      CHECK(same_bits(chunked.act(b.obs, b.goal), plain.act(b.obs, b.goal)));
+    }
+  }
+  gofresh::set_num_threads(saved);
 }

@@ -7,7 +7,7 @@
 /// at a time, then those left in the other blocks, so the caller never waits for a worker that
 /// has not started: a worker that another process keeps off its core claims nothing, and the
 /// others do its block. The caller waits only for items already claimed. Workers spin briefly
-/// between loops (a SAC update runs a hundred of them back to back), then sleep.
+/// between loops (a SAC update runs seven of them back to back), then sleep.
 ///
 /// Where its workers measure slower than the caller alone (some competing loads make them so),
 /// the pool runs loops on the caller: see load_adaptation.hpp.
@@ -254,7 +254,7 @@ class ThreadPool {
     std::uint32_t seen = epoch_.load();
     using Clock = std::chrono::steady_clock;
     while (true) {
-      // Loops come back to back (a SAC update runs a hundred of them): spin for a moment, then
+      // Loops come back to back (a SAC update runs seven of them): spin for a moment, then
       // keep yielding the core (to whatever else wants it, the caller included) for up to
       // kYieldFor, then sleep until the next loop.
       const auto idle_since = Clock::now();

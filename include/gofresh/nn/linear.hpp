@@ -71,13 +71,9 @@ class Linear {
   /// the chunk is in cache; chunks as for_each_batch_chunk cuts them).
   template <class Epilogue>
   const Matrix<S>& forward(const Matrix<S>& x, Epilogue&& then) {
-    GOFRESH_ASSERT(x.rows() == in_dim());
-    x_ = &x;
-    y_.resize(out_dim(), x.cols());
+    begin_forward(x);
     for_each_batch_chunk(x.cols(), [&](Index, Index c0, Index n) {
-      // Starting from the bias saves the zero-fill that a plain product assignment does.
-      y_.middleCols(c0, n).colwise() = b_.col(0);
-      gemm_add(y_.middleCols(c0, n), w_, x.middleCols(c0, n));
+      forward_chunk(c0, n);
       then(std::as_const(y_), c0, n);
     });
     return y_;
@@ -97,28 +93,12 @@ class Linear {
   /// right after its product (only if `input_grad`).
   template <class Epilogue>
   const Matrix<S>& backward(const Matrix<S>& dy, bool input_grad, Epilogue&& then) {
-    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
-    const Matrix<S>& x = *x_;
-    // dW = dy x^T reduces over the batch: each column chunk computes its partial product, then
-    // the partials are summed in chunk order, so the result does not depend on the thread count.
-    const Index chunks = num_batch_chunks(x.cols());
-    parts_w_.resize(static_cast<std::size_t>(chunks));
-    if (input_grad) dx_.resize(in_dim(), x.cols());
-    for_each_batch_chunk(x.cols(), [&](Index c, Index c0, Index n) {
-      Matrix<S>& part = parts_w_[static_cast<std::size_t>(c)];
-      part.resize(out_dim(), in_dim());
-      gemm_assign(part, dy.middleCols(c0, n), x.middleCols(c0, n).transpose());
-      if (input_grad) {
-        gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy.middleCols(c0, n));
-        then(std::as_const(dx_), c0, n);
-      }
+    begin_backward(dy, input_grad);
+    for_each_batch_chunk(dy.cols(), [&](Index c, Index c0, Index n) {
+      backward_chunk(c, c0, n);
+      if (input_grad) then(std::as_const(dx_), c0, n);
     });
-    // The partial products in chunk order, a block of dW's columns per work item.
-    parallel_for_chunks(dw_.cols(), kReduceColumns, [&](Index, Index b, Index e) {
-      auto block = dw_.middleCols(b, e - b);
-      for (const auto& part : parts_w_) block += part.middleCols(b, e - b);
-    });
-    db_.col(0) += dy.rowwise().sum();
+    parallel_for(reduce_items(), [&](Index k) { reduce_item(k); });
     return input_grad ? dx_ : empty_;
   }
 
@@ -129,14 +109,82 @@ class Linear {
   /// As input_gradient(dy), then `then(dx, first_col, num_cols)` on each chunk of the result.
   template <class Epilogue>
   const Matrix<S>& input_gradient(const Matrix<S>& dy, Epilogue&& then) {
-    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
-    dx_.resize(in_dim(), dy.cols());
+    begin_input_gradient(dy);
     for_each_batch_chunk(dy.cols(), [&](Index, Index c0, Index n) {
-      gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy.middleCols(c0, n));
+      input_gradient_chunk(c0, n);
       then(std::as_const(dx_), c0, n);
     });
     return dx_;
   }
+
+  /// @name Chunked form
+  /// For a caller that runs a whole network on each batch chunk inside one parallel loop
+  /// (chunks as for_each_batch_chunk cuts them): a `begin_` call on one thread, then the
+  /// `_chunk` call for every chunk (any thread, disjoint columns), in the order forward,
+  /// backward or input gradient as above. The backward then needs every `reduce_item(k)`,
+  /// k < reduce_items() (any thread, any order), to sum the chunks' weight-gradient partials in
+  /// chunk order into dL/dW and dL/db. The same operations on the same values as the calls
+  /// above, so the results are the same to the bit.
+  /// @{
+  /// Starts a forward of `x`, kept by reference until the backward.
+  void begin_forward(const Matrix<S>& x) {
+    GOFRESH_ASSERT(x.rows() == in_dim());
+    x_ = &x;
+    y_.resize(out_dim(), x.cols());
+  }
+  void begin_forward(Matrix<S>&&) = delete;
+  /// Columns [c0, c0 + n) of the output.
+  void forward_chunk(Index c0, Index n) {
+    // Starting from the bias saves the zero-fill that a plain product assignment does.
+    y_.middleCols(c0, n).colwise() = b_.col(0);
+    gemm_add(y_.middleCols(c0, n), w_, x_->middleCols(c0, n));
+  }
+  /// Starts a backward of dL/dy `dy` (kept by reference until the last reduce_item), with
+  /// dL/dx if `input_grad`.
+  void begin_backward(const Matrix<S>& dy, bool input_grad) {
+    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
+    dy_ = &dy;
+    input_grad_ = input_grad;
+    parts_w_.resize(static_cast<std::size_t>(num_batch_chunks(dy.cols())));
+    if (input_grad) dx_.resize(in_dim(), dy.cols());
+  }
+  void begin_backward(Matrix<S>&&, bool) = delete;
+  /// Chunk `c` (columns [c0, c0 + n)): its weight-gradient partial, and its columns of dL/dx.
+  void backward_chunk(Index c, Index c0, Index n) {
+    // dW = dy x^T reduces over the batch: each chunk computes its partial product, and
+    // reduce_item sums them in chunk order, so the result does not depend on the thread count.
+    Matrix<S>& part = parts_w_[static_cast<std::size_t>(c)];
+    part.resize(out_dim(), in_dim());
+    gemm_assign(part, dy_->middleCols(c0, n), x_->middleCols(c0, n).transpose());
+    if (input_grad_) gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy_->middleCols(c0, n));
+  }
+  /// Work items of the backward's reduction: a block of dW's columns each, then dL/db.
+  [[nodiscard]] Index reduce_items() const noexcept {
+    return (in_dim() + kReduceColumns - 1) / kReduceColumns + 1;
+  }
+  void reduce_item(Index k) {
+    const Index b = k * kReduceColumns;
+    if (b >= in_dim()) {
+      db_.col(0) += dy_->rowwise().sum();
+      return;
+    }
+    auto block = dw_.middleCols(b, std::min(kReduceColumns, in_dim() - b));
+    for (const auto& part : parts_w_) block += part.middleCols(b, block.cols());
+  }
+  /// Starts dL/dx of dL/dy `dy` for the last forward, parameter gradients untouched.
+  void begin_input_gradient(const Matrix<S>& dy) {
+    GOFRESH_ASSERT(x_ != nullptr && dy.rows() == out_dim() && dy.cols() == x_->cols());
+    dy_ = &dy;
+    dx_.resize(in_dim(), dy.cols());
+  }
+  void begin_input_gradient(Matrix<S>&&) = delete;
+  /// Columns [c0, c0 + n) of dL/dx.
+  void input_gradient_chunk(Index c0, Index n) {
+    gemm_assign(dx_.middleCols(c0, n), w_.transpose(), dy_->middleCols(c0, n));
+  }
+  /// dL/dx of the last backward (with input_grad) or input gradient.
+  [[nodiscard]] const Matrix<S>& input_grad() const noexcept { return dx_; }
+  /// @}
 
   /// Output of the last forward.
   [[nodiscard]] const Matrix<S>& output() const noexcept { return y_; }
@@ -164,6 +212,8 @@ class Linear {
 
   Matrix<S> w_, b_, dw_, db_;
   const Matrix<S>* x_ = nullptr;
+  const Matrix<S>* dy_ = nullptr;
+  bool input_grad_ = false;
   Matrix<S> y_, dx_, empty_;
   std::vector<Matrix<S>> parts_w_;  // per-chunk weight-gradient partials
 };

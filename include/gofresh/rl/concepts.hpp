@@ -10,6 +10,7 @@
 
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/nn/chunked_form.hpp"
 #include "gofresh/nn/concepts.hpp"
 
 namespace gofresh {
@@ -52,6 +53,42 @@ concept Critic = nn::Module<C> && std::copy_constructible<C> &&
   { c.forward(m, m, m) } -> std::same_as<const Matrix<typename C::scalar_type>&>;
   c.backward(m);
   { c.action_gradient(m) } -> std::same_as<const Matrix<typename C::scalar_type>&>;
+};
+
+/// An Actor with the chunked form of nn/chunked_form.hpp, which lets SAC run the actor and
+/// the critics on each batch chunk inside one parallel loop.
+///
+/// `begin_sample(obs, goal, noise)` then `sample_chunk(c0, n)` for every batch chunk is
+/// `sample(obs, goal, noise)`; `begin_backward(d_action, d_log_prob)`, `backward_chunk(c, c0,
+/// n)` for every chunk c, then every `reduce_item(k)`, k < `reduce_items()`, is
+/// `backward(d_action, d_log_prob)`. `begin_` calls keep their arguments by reference; a chunk
+/// reads only its own columns of them, so they may be computed chunk by chunk in the same loop.
+template <class A>
+concept ChunkedActor = Actor<A> && nn::GradientReducer<A> &&
+    requires(A& a, const Matrix<typename A::scalar_type>& m,
+             const RowVector<typename A::scalar_type>& r, Index i) {
+  a.begin_sample(m, m, m);
+  a.sample_chunk(i, i);
+  a.begin_backward(m, r);
+  a.backward_chunk(i, i, i);
+};
+
+/// A Critic with the chunked form (see ChunkedActor): `begin_forward(obs, action, goal)` then
+/// `forward_chunk(obs, action, goal, c0, n)` for every chunk is `forward`, read with
+/// `output()`; `begin_backward(dq)`, `backward_chunk(c, c0, n)` and the reduction items are
+/// `backward(dq)`; `begin_action_gradient(dq)` then `action_gradient_chunk(c0, n)` is
+/// `action_gradient(dq)`, read with `action_grad()`.
+template <class C>
+concept ChunkedCritic = Critic<C> && nn::GradientReducer<C> &&
+    requires(C& c, const C& cc, const Matrix<typename C::scalar_type>& m, Index i) {
+  c.begin_forward(m, m, m);
+  c.forward_chunk(m, m, m, i, i);
+  { cc.output() } -> std::same_as<const Matrix<typename C::scalar_type>&>;
+  c.begin_backward(m);
+  c.backward_chunk(i, i, i);
+  c.begin_action_gradient(m);
+  c.action_gradient_chunk(i, i);
+  { cc.action_grad() } -> std::same_as<const Matrix<typename C::scalar_type>&>;
 };
 
 /// A goal-conditioned environment for evaluation: reset to one of a fixed set of goals, step,

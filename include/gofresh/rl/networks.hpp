@@ -11,6 +11,7 @@
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/activations.hpp"
+#include "gofresh/nn/chunked_form.hpp"
 #include "gofresh/nn/linear.hpp"
 #include "gofresh/nn/mlp.hpp"
 #include "gofresh/nn/parameter.hpp"
@@ -63,14 +64,6 @@ nn::MLP<S, nn::Tanh> make_head(Index in, const GoalNetworkConfig& c, Rng& rng) {
       rng);
 }
 
-// Stacks blocks of rows: out = [a; b] (or [a; b; c]).
-template <Scalar S>
-void stack_rows(Matrix<S>& out, const Matrix<S>& a, const Matrix<S>& b) {
-  out.resize(a.rows() + b.rows(), a.cols());
-  out.topRows(a.rows()) = a;
-  out.bottomRows(b.rows()) = b;
-}
-
 }  // namespace detail
 
 /// The paper's Gaussian policy: obs and goal heads (3-layer Tanh MLPs, 64 hidden, 16
@@ -107,11 +100,13 @@ class GaussianActor {
   /// Deterministic action tanh(mean) (`act_dim x n`).
   template <class D1, class D2>
   const Matrix<S>& act(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal) {
-    trunk_forward(obs, goal);
-    const Matrix<S>& mean = mean_.forward(trunk_out());
-    deterministic_.resize(mean.rows(), mean.cols());
-    nn::for_each_batch_chunk(mean.cols(), [&](Index, Index c0, Index n) {
-      deterministic_.middleCols(c0, n) = mean.middleCols(c0, n).array().tanh().matrix();
+    begin_trunk(obs, goal);
+    mean_.begin_forward(trunk_out());
+    deterministic_.resize(act_dim(), obs.cols());
+    nn::for_each_batch_chunk(obs.cols(), [&](Index, Index c0, Index n) {
+      trunk_chunk(obs, goal, c0, n);
+      mean_.forward_chunk(c0, n);
+      deterministic_.middleCols(c0, n) = mean_.output().middleCols(c0, n).array().tanh().matrix();
     });
     return deterministic_;
   }
@@ -119,11 +114,8 @@ class GaussianActor {
   /// Reparameterised sample from standard-normal `noise` (`act_dim x n`); keeps `noise` by
   /// reference until backward.
   void sample(const Matrix<S>& obs, const Matrix<S>& goal, const Matrix<S>& noise) {
-    GOFRESH_EXPECTS(noise.rows() == act_dim() && noise.cols() == obs.cols(),
-                    cat("GaussianActor::sample: noise is ", noise.rows(), " x ", noise.cols(),
-                        ", expected ", act_dim(), " x ", obs.cols()));
-    trunk_forward(obs, goal);
-    sample_.forward(mean_.forward(trunk_out()), log_std_.forward(trunk_out()), noise);
+    begin_sample(obs, goal, noise);
+    nn::for_each_batch_chunk(obs.cols(), [&](Index, Index c0, Index n) { sample_chunk(c0, n); });
   }
 
   [[nodiscard]] const Matrix<S>& action() const noexcept { return sample_.action(); }
@@ -135,24 +127,72 @@ class GaussianActor {
   /// Accumulates the parameter gradients of a loss with derivatives `d_action` and
   /// `d_log_prob` at the last sample.
   void backward(const Matrix<S>& d_action, const RowVector<S>& d_log_prob) {
-    sample_.backward(d_action, d_log_prob);
-    // dL/d(trunk output) = mean's input gradient + log-std's, then through the trunk's last
-    // ReLU: both on each chunk of the log-std layer's backward, in its parallel loop.
-    const Matrix<S>& d_mean = mean_.backward(sample_.mean_grad(), true);
-    trunk_grad_.resize(d_mean.rows(), d_mean.cols());
-    trunk_act_.begin_backward(d_mean.rows(), d_mean.cols());
-    log_std_.backward(
-        sample_.log_std_grad(), true, [&](const Matrix<S>& d_log_std, Index c0, Index n) {
-          trunk_grad_.middleCols(c0, n) = d_mean.middleCols(c0, n) + d_log_std.middleCols(c0, n);
-          trunk_act_.backward_chunk(trunk_grad_, c0, n);
-        });
-    const Matrix<S>& d_features = trunk_.backward(trunk_act_.input_grad(), true);
-    const Index f = config_.head_features;
-    d_head_ = d_features.topRows(f);
-    obs_head_.backward(d_head_);
-    d_head_ = d_features.bottomRows(f);
-    goal_head_.backward(d_head_);
+    begin_backward(d_action, d_log_prob);
+    nn::for_each_batch_chunk(d_action.cols(),
+                             [&](Index c, Index c0, Index n) { backward_chunk(c, c0, n); });
+    nn::reduce_all(*this);
   }
+
+  /// @name Chunked form (see ChunkedActor)
+  /// @{
+  /// Starts a sample; keeps its arguments by reference until the backward.
+  void begin_sample(const Matrix<S>& obs, const Matrix<S>& goal, const Matrix<S>& noise) {
+    GOFRESH_EXPECTS(noise.rows() == act_dim() && noise.cols() == obs.cols(),
+                    cat("GaussianActor::sample: noise is ", noise.rows(), " x ", noise.cols(),
+                        ", expected ", act_dim(), " x ", obs.cols()));
+    begin_trunk(obs, goal);
+    obs_ = &obs;
+    goal_ = &goal;
+    mean_.begin_forward(trunk_out());
+    log_std_.begin_forward(trunk_out());
+    sample_.begin_forward(mean_.output(), log_std_.output(), noise);
+  }
+  /// Columns [c0, c0 + n) of the sample.
+  void sample_chunk(Index c0, Index n) {
+    trunk_chunk(*obs_, *goal_, c0, n);
+    mean_.forward_chunk(c0, n);
+    log_std_.forward_chunk(c0, n);
+    sample_.forward_chunk(c0, n);
+  }
+  /// Starts a backward of the last sample; keeps its arguments by reference.
+  void begin_backward(const Matrix<S>& d_action, const RowVector<S>& d_log_prob) {
+    const Index n = d_action.cols();
+    sample_.begin_backward(d_action, d_log_prob);
+    mean_.begin_backward(sample_.mean_grad(), true);
+    log_std_.begin_backward(sample_.log_std_grad(), true);
+    trunk_grad_.resize(config_.hidden, n);
+    trunk_act_.begin_backward(config_.hidden, n);
+    trunk_.begin_backward(trunk_act_.input_grad(), true);
+    d_obs_.resize(config_.head_features, n);
+    d_goal_.resize(config_.head_features, n);
+    obs_head_.begin_backward(d_obs_, false);
+    goal_head_.begin_backward(d_goal_, false);
+  }
+  /// Chunk `c` (columns [c0, c0 + n)) of the backward.
+  void backward_chunk(Index c, Index c0, Index n) {
+    sample_.backward_chunk(c0, n);
+    mean_.backward_chunk(c, c0, n);
+    log_std_.backward_chunk(c, c0, n);
+    // dL/d(trunk output) = mean's input gradient + log-std's, then through the trunk's last ReLU.
+    trunk_grad_.middleCols(c0, n) =
+        mean_.input_grad().middleCols(c0, n) + log_std_.input_grad().middleCols(c0, n);
+    trunk_act_.backward_chunk(trunk_grad_, c0, n);
+    trunk_.backward_chunk(c, c0, n);
+    const Index f = config_.head_features;
+    d_obs_.middleCols(c0, n) = trunk_.input_grad().middleCols(c0, n).topRows(f);
+    d_goal_.middleCols(c0, n) = trunk_.input_grad().middleCols(c0, n).bottomRows(f);
+    obs_head_.backward_chunk(c, c0, n);
+    goal_head_.backward_chunk(c, c0, n);
+  }
+  /// Work items that sum the chunks' parameter-gradient partials (any thread, any order).
+  [[nodiscard]] Index reduce_items() const noexcept {
+    return obs_head_.reduce_items() + goal_head_.reduce_items() + trunk_.reduce_items() +
+           mean_.reduce_items() + log_std_.reduce_items();
+  }
+  void reduce_item(Index k) {
+    nn::reduce_item_of(k, obs_head_, goal_head_, trunk_, mean_, log_std_);
+  }
+  /// @}
 
   [[nodiscard]] std::vector<nn::Parameter<S>> parameters() {
     std::vector<nn::Parameter<S>> out;
@@ -166,26 +206,40 @@ class GaussianActor {
   [[nodiscard]] std::vector<nn::Buffer<S>> buffers() { return {}; }
 
  private:
+  // The heads, their concatenation and the ReLU trunk: begin_trunk, then trunk_chunk for each
+  // batch chunk.
   template <class D1, class D2>
-  void trunk_forward(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal) {
+  void begin_trunk(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal) {
     GOFRESH_EXPECTS(obs.cols() == goal.cols(), cat("GaussianActor: ", obs.cols(),
                                                    " observations but ", goal.cols(), " goals"));
-    detail::stack_rows(features_, obs_head_.forward(obs), goal_head_.forward(goal));
-    // The trunk's last ReLU runs on each chunk of its last product, in the same loop.
-    trunk_act_.begin_forward(trunk_.output_dim(), features_.cols());
-    trunk_.forward(features_, [this](const Matrix<S>& y, Index c0, Index n) {
-      trunk_act_.forward_chunk(y, c0, n);
-    });
+    const Index n = obs.cols();
+    obs_head_.begin_forward(obs);
+    goal_head_.begin_forward(goal);
+    features_.resize(2 * config_.head_features, n);
+    trunk_.begin_forward(features_);
+    trunk_act_.begin_forward(trunk_.output_dim(), n);
+  }
+  template <class D1, class D2>
+  void trunk_chunk(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal, Index c0,
+                   Index n) {
+    obs_head_.forward_chunk(obs, c0, n);
+    goal_head_.forward_chunk(goal, c0, n);
+    const Index f = config_.head_features;
+    features_.middleCols(c0, n).topRows(f) = obs_head_.output().middleCols(c0, n);
+    features_.middleCols(c0, n).bottomRows(f) = goal_head_.output().middleCols(c0, n);
+    trunk_.forward_chunk(features_, c0, n);
+    trunk_act_.forward_chunk(trunk_.output(), c0, n);
   }
   [[nodiscard]] const Matrix<S>& trunk_out() const noexcept { return trunk_act_.output(); }
-
   GoalNetworkConfig config_;
   nn::MLP<S, nn::Tanh> obs_head_, goal_head_;
   nn::MLP<S, nn::ReLU> trunk_;
   nn::ReLU<S> trunk_act_;
   nn::Linear<S> mean_, log_std_;
   TanhGaussianSample<S> sample_;
-  Matrix<S> features_, trunk_grad_, d_head_, deterministic_;
+  const Matrix<S>* obs_ = nullptr;
+  const Matrix<S>* goal_ = nullptr;
+  Matrix<S> features_, trunk_grad_, d_obs_, d_goal_, deterministic_;
 };
 
 /// The paper's twin critic: obs and goal heads shared by two Q trunks, each
@@ -218,46 +272,117 @@ class TwinCritic {
   template <class D1, class D2, class D3>
   const Matrix<S>& forward(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& action,
                            const Eigen::MatrixBase<D3>& goal) {
-    GOFRESH_EXPECTS(obs.cols() == goal.cols() && action.cols() == obs.cols(),
-                    cat("TwinCritic: ", obs.cols(), " observations, ", action.cols(),
-                        " actions and ", goal.cols(), " goals"));
-    GOFRESH_EXPECTS(action.rows() == act_dim(),
-                    cat("TwinCritic: actions have ", action.rows(), " rows, expected ", act_dim()));
-    const Index f = config_.head_features;
-    input_.resize(2 * f + act_dim(), obs.cols());
-    input_.topRows(f) = obs_head_.forward(obs);
-    input_.middleRows(f, f) = goal_head_.forward(goal);
-    input_.bottomRows(act_dim()) = action;
-    q_out_.resize(2, obs.cols());
-    q_out_.row(0) = q_[0].forward(input_);
-    q_out_.row(1) = q_[1].forward(input_);
+    begin_forward(obs, action, goal);
+    nn::for_each_batch_chunk(
+        obs.cols(), [&](Index, Index c0, Index n) { forward_chunk(obs, action, goal, c0, n); });
     return q_out_;
   }
 
   /// Accumulates parameter gradients for dL/dQ (`2 x n`) at the last forward.
   void backward(const Matrix<S>& dq) {
-    GOFRESH_ASSERT(dq.rows() == 2 && dq.cols() == q_out_.cols());
-    dq_row_ = dq.row(0);
-    d_input_ = q_[0].backward(dq_row_, true);
-    dq_row_ = dq.row(1);
-    d_input_ += q_[1].backward(dq_row_, true);
-    const Index f = config_.head_features;
-    d_head_ = d_input_.topRows(f);
-    obs_head_.backward(d_head_);
-    d_head_ = d_input_.middleRows(f, f);
-    goal_head_.backward(d_head_);
+    begin_backward(dq);
+    nn::for_each_batch_chunk(dq.cols(),
+                             [&](Index c, Index c0, Index n) { backward_chunk(c, c0, n); });
+    nn::reduce_all(*this);
   }
 
   /// dL/daction (`act_dim x n`) for dL/dQ at the last forward; parameter gradients untouched.
   const Matrix<S>& action_gradient(const Matrix<S>& dq) {
-    GOFRESH_ASSERT(dq.rows() == 2 && dq.cols() == q_out_.cols());
-    dq_row_ = dq.row(0);
-    d_input_ = q_[0].input_gradient(dq_row_);
-    dq_row_ = dq.row(1);
-    d_input_ += q_[1].input_gradient(dq_row_);
-    d_action_ = d_input_.bottomRows(act_dim());
+    begin_action_gradient(dq);
+    nn::for_each_batch_chunk(dq.cols(),
+                             [&](Index, Index c0, Index n) { action_gradient_chunk(c0, n); });
     return d_action_;
   }
+
+  /// @name Chunked form (see ChunkedCritic)
+  /// @{
+  /// Starts a forward; forward_chunk then reads the same batch.
+  /// @throws std::invalid_argument if the batch's shapes disagree.
+  template <class D1, class D2, class D3>
+  void begin_forward(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& action,
+                     const Eigen::MatrixBase<D3>& goal) {
+    GOFRESH_EXPECTS(obs.cols() == goal.cols() && action.cols() == obs.cols(),
+                    cat("TwinCritic: ", obs.cols(), " observations, ", action.cols(),
+                        " actions and ", goal.cols(), " goals"));
+    GOFRESH_EXPECTS(action.rows() == act_dim(),
+                    cat("TwinCritic: actions have ", action.rows(), " rows, expected ", act_dim()));
+    const Index n = obs.cols();
+    obs_head_.begin_forward(obs);
+    goal_head_.begin_forward(goal);
+    input_.resize(2 * config_.head_features + act_dim(), n);
+    q_[0].begin_forward(input_);
+    q_[1].begin_forward(input_);
+    q_out_.resize(2, n);
+  }
+  /// Columns [c0, c0 + n) of Q_1 and Q_2.
+  template <class D1, class D2, class D3>
+  void forward_chunk(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& action,
+                     const Eigen::MatrixBase<D3>& goal, Index c0, Index n) {
+    obs_head_.forward_chunk(obs, c0, n);
+    goal_head_.forward_chunk(goal, c0, n);
+    const Index f = config_.head_features;
+    auto in = input_.middleCols(c0, n);
+    in.topRows(f) = obs_head_.output().middleCols(c0, n);
+    in.middleRows(f, f) = goal_head_.output().middleCols(c0, n);
+    in.bottomRows(act_dim()) = action.middleCols(c0, n);
+    for (std::size_t j = 0; j < 2; ++j) {
+      q_[j].forward_chunk(input_, c0, n);
+      q_out_.row(static_cast<Index>(j)).segment(c0, n) = q_[j].output().middleCols(c0, n);
+    }
+  }
+  /// Q_1 and Q_2 of the last forward.
+  [[nodiscard]] const Matrix<S>& output() const noexcept { return q_out_; }
+  /// Starts a backward of dL/dQ `dq` (kept by reference until the last reduce_item).
+  void begin_backward(const Matrix<S>& dq) {
+    GOFRESH_ASSERT(dq.rows() == 2 && dq.cols() == q_out_.cols());
+    begin_back(dq);
+    for (std::size_t j = 0; j < 2; ++j) q_[j].begin_backward(dq_row_[j], true);
+    const Index f = config_.head_features;
+    d_obs_.resize(f, dq.cols());
+    d_goal_.resize(f, dq.cols());
+    obs_head_.begin_backward(d_obs_, false);
+    goal_head_.begin_backward(d_goal_, false);
+  }
+  /// Chunk `c` (columns [c0, c0 + n)) of the backward.
+  void backward_chunk(Index c, Index c0, Index n) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      dq_row_[j].middleCols(c0, n) = dq_->row(static_cast<Index>(j)).segment(c0, n);
+      q_[j].backward_chunk(c, c0, n);
+    }
+    const Index f = config_.head_features;
+    const auto d_input =
+        q_[0].input_grad().middleCols(c0, n) + q_[1].input_grad().middleCols(c0, n);
+    d_obs_.middleCols(c0, n) = d_input.topRows(f);
+    d_goal_.middleCols(c0, n) = d_input.middleRows(f, f);
+    obs_head_.backward_chunk(c, c0, n);
+    goal_head_.backward_chunk(c, c0, n);
+  }
+  /// Work items that sum the chunks' parameter-gradient partials (any thread, any order).
+  [[nodiscard]] Index reduce_items() const noexcept {
+    return obs_head_.reduce_items() + goal_head_.reduce_items() + q_[0].reduce_items() +
+           q_[1].reduce_items();
+  }
+  void reduce_item(Index k) { nn::reduce_item_of(k, obs_head_, goal_head_, q_[0], q_[1]); }
+  /// Starts dL/daction of dL/dQ `dq` (kept by reference) at the last forward.
+  void begin_action_gradient(const Matrix<S>& dq) {
+    GOFRESH_ASSERT(dq.rows() == 2 && dq.cols() == q_out_.cols());
+    begin_back(dq);
+    for (std::size_t j = 0; j < 2; ++j) q_[j].begin_input_gradient(dq_row_[j]);
+    d_action_.resize(act_dim(), dq.cols());
+  }
+  /// Columns [c0, c0 + n) of dL/daction.
+  void action_gradient_chunk(Index c0, Index n) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      dq_row_[j].middleCols(c0, n) = dq_->row(static_cast<Index>(j)).segment(c0, n);
+      q_[j].input_gradient_chunk(c0, n);
+    }
+    const Index a = act_dim();
+    d_action_.middleCols(c0, n) = q_[0].input_grad().middleCols(c0, n).bottomRows(a) +
+                                  q_[1].input_grad().middleCols(c0, n).bottomRows(a);
+  }
+  /// dL/daction of the last action gradient.
+  [[nodiscard]] const Matrix<S>& action_grad() const noexcept { return d_action_; }
+  /// @}
 
   [[nodiscard]] std::vector<nn::Parameter<S>> parameters() {
     std::vector<nn::Parameter<S>> out;
@@ -270,14 +395,22 @@ class TwinCritic {
   [[nodiscard]] std::vector<nn::Buffer<S>> buffers() { return {}; }
 
  private:
+  void begin_back(const Matrix<S>& dq) {
+    dq_ = &dq;
+    for (auto& r : dq_row_) r.resize(1, dq.cols());
+  }
+
   GoalNetworkConfig config_;
   nn::MLP<S, nn::Tanh> obs_head_, goal_head_;
   std::array<nn::MLP<S, nn::ReLU>, 2> q_;
-  Matrix<S> input_, q_out_, d_input_, d_head_, d_action_;
-  Matrix<S> dq_row_;
+  const Matrix<S>* dq_ = nullptr;
+  std::array<Matrix<S>, 2> dq_row_;  // dL/dQ_k as the trunks' 1 x n output gradients
+  Matrix<S> input_, q_out_, d_obs_, d_goal_, d_action_;
 };
 
 static_assert(Actor<GaussianActor<float>>);
 static_assert(Critic<TwinCritic<float>>);
+static_assert(ChunkedActor<GaussianActor<float>>);
+static_assert(ChunkedCritic<TwinCritic<float>>);
 
 }  // namespace gofresh

@@ -17,6 +17,7 @@
 #include "gofresh/data/replay_buffer.hpp"
 #include "gofresh/nn/adam.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
+#include "gofresh/nn/chunked_form.hpp"
 #include "gofresh/nn/serialization.hpp"
 #include "gofresh/rl/concepts.hpp"
 
@@ -187,57 +188,10 @@ class SAC {
     SACMetrics m;
     const auto alpha = static_cast<S>(this->alpha());
     m.alpha = static_cast<double>(alpha);
-    const auto inv_n = S(1) / static_cast<S>(n);
-
-    // 1. Critic target from the target critic at the policy's next action.
-    noise_.resize(actor_.act_dim(), n);
-    fill_normal(rng_, noise_);
-    actor_.sample(b.next_obs, b.goal, noise_);
-    const Matrix<S>& q_next = target_.forward(b.next_obs, actor_.action(), b.goal);
-    const auto gamma = static_cast<S>(config_.gamma);
-    const auto c = static_cast<S>(config_.reward_scale);
-    y_.resize(n);
-    for (Index k = 0; k < n; ++k) {
-      const S soft = std::min(q_next(0, k), q_next(1, k)) - alpha * actor_.log_prob()(k);
-      y_(k) = c * b.reward(k) + b.not_done(k) * gamma * soft;
-    }
-    m.target_mean = static_cast<double>(y_.mean());
-
-    // 2. Critic step.
-    const Matrix<S>& q = critic_.forward(b.obs, b.action, b.goal);
-    dq_.resize(2, n);
-    double loss = 0;
-    for (Index k = 0; k < n; ++k)
-      for (Index j = 0; j < 2; ++j) {
-        const S err = q(j, k) - y_(k);
-        loss += static_cast<double>(err) * static_cast<double>(err);
-        dq_(j, k) = S(2) * err * inv_n;
-      }
-    m.critic_loss = loss / static_cast<double>(n);
-    m.q_mean = static_cast<double>(q.row(0).mean());
-    critic_opt_.zero_grad();
-    critic_.backward(dq_);
-    critic_opt_.step();
-
-    // 3. Actor step on the updated critic.
-    fill_normal(rng_, noise_);
-    actor_.sample(b.obs, b.goal, noise_);
-    const Matrix<S>& q_pi = critic_.forward(b.obs, actor_.action(), b.goal);
-    double actor_loss = 0;
-    for (Index k = 0; k < n; ++k) {
-      const bool first = q_pi(0, k) <= q_pi(1, k);  // torch.min's gradient goes to the minimum
-      dq_(0, k) = first ? -inv_n : S(0);
-      dq_(1, k) = first ? S(0) : -inv_n;
-      actor_loss +=
-          static_cast<double>(alpha * actor_.log_prob()(k) - std::min(q_pi(0, k), q_pi(1, k)));
-    }
-    m.actor_loss = actor_loss / static_cast<double>(n);
-    m.log_prob = static_cast<double>(actor_.log_prob().mean());
-    const Matrix<S>& d_action = critic_.action_gradient(dq_);
-    d_log_prob_ = RowVector<S>::Constant(n, alpha * inv_n);
-    actor_opt_.zero_grad();
-    actor_.backward(d_action, d_log_prob_);
-    actor_opt_.step();
+    if constexpr (ChunkedActor<A> && ChunkedCritic<C>)
+      chunked_steps(b, alpha, m);
+    else
+      plain_steps(b, alpha, m);
 
     // 4. Entropy temperature.
     if (config_.auto_alpha) {
@@ -282,6 +236,120 @@ class SAC {
   }
 
  private:
+  // Steps 1-3 with the networks' plain calls.
+  void plain_steps(const TransitionBatch<S>& b, S alpha, SACMetrics& m) {
+    const Index n = b.obs.cols();
+    // 1. Critic target from the target critic at the policy's next action.
+    noise_.resize(actor_.act_dim(), n);
+    fill_normal(rng_, noise_);
+    actor_.sample(b.next_obs, b.goal, noise_);
+    const Matrix<S>& q_next = target_.forward(b.next_obs, actor_.action(), b.goal);
+    y_.resize(n);
+    for (Index k = 0; k < n; ++k) target_column(b, q_next, alpha, k);
+    // 2. Critic step.
+    const Matrix<S>& q = critic_.forward(b.obs, b.action, b.goal);
+    dq_.resize(2, n);
+    for (Index k = 0; k < n; ++k) critic_loss_column(q, k);
+    critic_opt_.zero_grad();
+    critic_.backward(dq_);
+    critic_opt_.step();
+    critic_metrics(q, m);
+    // 3. Actor step on the updated critic.
+    fill_normal(rng_, noise_);
+    actor_.sample(b.obs, b.goal, noise_);
+    const Matrix<S>& q_pi = critic_.forward(b.obs, actor_.action(), b.goal);
+    for (Index k = 0; k < n; ++k) actor_loss_column(q_pi, k);
+    const Matrix<S>& d_action = critic_.action_gradient(dq_);
+    d_log_prob_ = RowVector<S>::Constant(n, alpha * (S(1) / static_cast<S>(n)));
+    actor_opt_.zero_grad();
+    actor_.backward(d_action, d_log_prob_);
+    actor_opt_.step();
+    actor_metrics(q_pi, alpha, m);
+  }
+
+  // Steps 1-3 as two parallel loops over the batch chunks, each running every network on its
+  // chunk (step 1 with step 2's forward and backward; step 3), plus the gradient reductions and
+  // the optimisers' steps: the same operations as plain_steps on the same values.
+  void chunked_steps(const TransitionBatch<S>& b, S alpha, SACMetrics& m) {
+    const Index n = b.obs.cols();
+    noise_.resize(actor_.act_dim(), n);
+    fill_normal(rng_, noise_);
+    actor_.begin_sample(b.next_obs, b.goal, noise_);
+    target_.begin_forward(b.next_obs, actor_.action(), b.goal);
+    critic_.begin_forward(b.obs, b.action, b.goal);
+    y_.resize(n);
+    dq_.resize(2, n);
+    critic_.begin_backward(dq_);
+    nn::for_each_batch_chunk(n, [&](Index c, Index c0, Index cols) {
+      actor_.sample_chunk(c0, cols);
+      target_.forward_chunk(b.next_obs, actor_.action(), b.goal, c0, cols);
+      for (Index k = c0; k < c0 + cols; ++k) target_column(b, target_.output(), alpha, k);
+      critic_.forward_chunk(b.obs, b.action, b.goal, c0, cols);
+      for (Index k = c0; k < c0 + cols; ++k) critic_loss_column(critic_.output(), k);
+      critic_.backward_chunk(c, c0, cols);
+    });
+    critic_opt_.zero_grad();
+    nn::reduce_all(critic_);
+    critic_opt_.step();
+    critic_metrics(critic_.output(), m);
+
+    fill_normal(rng_, noise_);
+    actor_.begin_sample(b.obs, b.goal, noise_);
+    critic_.begin_forward(b.obs, actor_.action(), b.goal);
+    critic_.begin_action_gradient(dq_);
+    d_log_prob_ = RowVector<S>::Constant(n, alpha * (S(1) / static_cast<S>(n)));
+    actor_.begin_backward(critic_.action_grad(), d_log_prob_);
+    nn::for_each_batch_chunk(n, [&](Index c, Index c0, Index cols) {
+      actor_.sample_chunk(c0, cols);
+      critic_.forward_chunk(b.obs, actor_.action(), b.goal, c0, cols);
+      for (Index k = c0; k < c0 + cols; ++k) actor_loss_column(critic_.output(), k);
+      critic_.action_gradient_chunk(c0, cols);
+      actor_.backward_chunk(c, c0, cols);
+    });
+    actor_opt_.zero_grad();
+    nn::reduce_all(actor_);
+    actor_opt_.step();
+    actor_metrics(critic_.output(), alpha, m);
+  }
+
+  // y_k = c r_k + not_done_k gamma (min(Q1', Q2') - alpha log pi(a'))_k.
+  void target_column(const TransitionBatch<S>& b, const Matrix<S>& q_next, S alpha, Index k) {
+    const S soft = std::min(q_next(0, k), q_next(1, k)) - alpha * actor_.log_prob()(k);
+    y_(k) = static_cast<S>(config_.reward_scale) * b.reward(k) +
+            b.not_done(k) * static_cast<S>(config_.gamma) * soft;
+  }
+  // dL/dQ of the critic loss MSE(Q1, y) + MSE(Q2, y) at column k.
+  void critic_loss_column(const Matrix<S>& q, Index k) {
+    const auto inv_n = S(1) / static_cast<S>(q.cols());
+    for (Index j = 0; j < 2; ++j) dq_(j, k) = S(2) * (q(j, k) - y_(k)) * inv_n;
+  }
+  // dL/dQ of the actor loss -mean(min(Q1, Q2)) at column k: torch.min's gradient goes to the
+  // minimum.
+  void actor_loss_column(const Matrix<S>& q_pi, Index k) {
+    const auto inv_n = S(1) / static_cast<S>(q_pi.cols());
+    const bool first = q_pi(0, k) <= q_pi(1, k);
+    dq_(0, k) = first ? -inv_n : S(0);
+    dq_(1, k) = first ? S(0) : -inv_n;
+  }
+  void critic_metrics(const Matrix<S>& q, SACMetrics& m) const {
+    double loss = 0;
+    for (Index k = 0; k < q.cols(); ++k)
+      for (Index j = 0; j < 2; ++j) {
+        const double err = static_cast<double>(q(j, k) - y_(k));
+        loss += err * err;
+      }
+    m.critic_loss = loss / static_cast<double>(q.cols());
+    m.q_mean = static_cast<double>(q.row(0).mean());
+    m.target_mean = static_cast<double>(y_.mean());
+  }
+  void actor_metrics(const Matrix<S>& q_pi, S alpha, SACMetrics& m) const {
+    double loss = 0;
+    for (Index k = 0; k < q_pi.cols(); ++k)
+      loss += static_cast<double>(alpha * actor_.log_prob()(k) - std::min(q_pi(0, k), q_pi(1, k)));
+    m.actor_loss = loss / static_cast<double>(q_pi.cols());
+    m.log_prob = static_cast<double>(actor_.log_prob().mean());
+  }
+
   A actor_;
   C critic_;
   C target_;
