@@ -123,7 +123,10 @@ inline constexpr std::uint32_t kSACVersion = 1;
 /// 4. optionally alpha: loss -log_alpha mean(log pi + target_entropy), one Adam step;
 /// 5. target <- (1 - tau) target + tau critic.
 /// All randomness comes from the agent's own stream, saved in checkpoints, so a resumed run
-/// continues bit for bit.
+/// continues bit for bit. With a ChunkedActor and a ChunkedCritic (the paper's networks are
+/// both), steps 1-3 run every network on each batch chunk in two parallel loops (seven loops per
+/// update in all, against about a hundred with the plain calls), with the same results to the
+/// bit.
 template <Actor A, Critic C>
 class SAC {
  public:
@@ -272,6 +275,7 @@ class SAC {
   // the optimisers' steps: the same operations as plain_steps on the same values.
   void chunked_steps(const TransitionBatch<S>& b, S alpha, SACMetrics& m) {
     const Index n = b.obs.cols();
+    // Steps 1 and 2: the target and the critic's forward and backward, chunk by chunk.
     noise_.resize(actor_.act_dim(), n);
     fill_normal(rng_, noise_);
     actor_.begin_sample(b.next_obs, b.goal, noise_);
@@ -293,6 +297,7 @@ class SAC {
     critic_opt_.step();
     critic_metrics(critic_.output(), m);
 
+    // Step 3: the actor's sample and backward through the updated critic, chunk by chunk.
     fill_normal(rng_, noise_);
     actor_.begin_sample(b.obs, b.goal, noise_);
     critic_.begin_forward(b.obs, actor_.action(), b.goal);
