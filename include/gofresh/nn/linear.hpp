@@ -11,6 +11,7 @@
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
+#include "gofresh/nn/chunked_form.hpp"
 #include "gofresh/nn/gemm.hpp"
 #include "gofresh/nn/parameter.hpp"
 
@@ -98,7 +99,7 @@ class Linear {
       backward_chunk(c, c0, n);
       if (input_grad) then(std::as_const(dx_), c0, n);
     });
-    parallel_for(reduce_items(), [&](Index k) { reduce_item(k); });
+    reduce_all(*this);
     return input_grad ? dx_ : empty_;
   }
 

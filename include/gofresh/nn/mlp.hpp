@@ -12,6 +12,7 @@
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/activations.hpp"
 #include "gofresh/nn/batch_norm.hpp"
+#include "gofresh/nn/chunked_form.hpp"
 #include "gofresh/nn/linear.hpp"
 #include "gofresh/nn/parameter.hpp"
 
@@ -114,7 +115,7 @@ class MLP {
       begin_backward(dy, input_grad);
       for_each_batch_chunk(dy.cols(),
                            [&](Index c, Index c0, Index n) { backward_chunk(c, c0, n); });
-      parallel_for(reduce_items(), [&](Index k) { reduce_item(k); });
+      reduce_all(*this);
       return input_grad ? this->input_grad() : empty_;
     } else {
       const Matrix<S>* g = &linear_.back().backward(dy, !act_.empty() || input_grad);
