@@ -11,15 +11,17 @@ namespace {
 
 using gofresh::detail::LoadAdaptation;
 
-// A process that runs two loops (keys 1 and 2) back to back with a serial millisecond between
-// them. `speedup(t)` is how much faster the workers run the loops than the caller alone at time t;
-// `key_of(workers, k)` lets the two modes run different loops. Counts, from `from` seconds on,
-// the time on the workers, the time in all and the loops run.
+// A process that runs two loops (keys 1 and 2) back to back with serial work between them (a
+// millisecond unless `serial(workers)` says otherwise). `speedup(t)` is how much faster the
+// workers run the loops than the caller alone at time t; `key_of(workers, k)` lets the two modes
+// run different loops. Counts, from `from` seconds on, the time on the workers, the time in all
+// and the loops run.
 struct Simulation {
   std::function<double(double)> speedup;
   std::function<std::uint64_t(bool, int)> key_of = [](bool, int k) {
     return static_cast<std::uint64_t>(k + 1);
   };
+  std::function<double(bool)> serial = [](bool) { return 1e-3; };
   double now = 0;
   double on_workers = 0;
   double total = 0;
@@ -31,13 +33,14 @@ struct Simulation {
       const bool workers = a.use_workers(now);
       const double s = speedup(now);
       const double dt = workers ? caller_time[k] / s : caller_time[k];
-      a.record(key_of(workers, k), dt);
+      a.record(key_of(workers, k), dt, now + dt);
+      const double gap = serial(workers);
       if (now >= from) {
-        total += dt + 1e-3;
+        total += dt + gap;
         loops += 1;
         if (workers) on_workers += dt;
       }
-      now += dt + 1e-3;
+      now += dt + gap;
     }
   }
 };
@@ -87,14 +90,58 @@ TEST_CASE("LoadAdaptation: follows a load that comes and goes", "[core][parallel
   CHECK_FALSE(a.workers_chosen());
 }
 
+TEST_CASE("LoadAdaptation: a near tie goes to the caller alone", "[core][parallel]") {
+  // The caller alone faster by twice its margin, where the other way's margin would keep the
+  // workers.
+  static_assert(2 * LoadAdaptation::kMarginToCaller < LoadAdaptation::kMargin);
+  LoadAdaptation a;
+  Simulation sim{[](double) { return 1 / (1 + 2 * LoadAdaptation::kMarginToCaller); }};
+  sim.serial = [](bool) { return 0.0; };
+  sim.run(a, 300);
+  CHECK_FALSE(a.workers_chosen());
+  CHECK(a.switches() == 1);
+}
+
+TEST_CASE("LoadAdaptation: counts the serial work between loops", "[core][parallel]") {
+  // Loops as fast both ways, the serial work between them half again as slow with the workers
+  // (their spinning takes its CPU on a loaded machine): the caller alone runs the process faster.
+  LoadAdaptation a;
+  Simulation sim{[](double) { return 1.0; }};
+  static_assert(LoadAdaptation::kGapCap >= 0.6e-3);
+  sim.serial = [](bool workers) { return workers ? 0.6e-3 : 0.4e-3; };
+  sim.run(a, 300);
+  CHECK_FALSE(a.workers_chosen());
+  CHECK(a.switches() == 1);
+}
+
+TEST_CASE("LoadAdaptation: a pause between loops counts only up to the cap", "[core][parallel]") {
+  // Workers 1.3x faster in the loops; long pauses after their loops (something else the process
+  // does) would make the caller look faster if they counted in full.
+  static_assert(LoadAdaptation::kGapCap <= 1e-3);
+  LoadAdaptation a;
+  Simulation sim{[](double) { return 1.3; }};
+  sim.serial = [](bool workers) { return workers ? 20e-3 : 0.5e-3; };
+  sim.run(a, 300);
+  CHECK(a.workers_chosen());
+  CHECK(a.switches() == 0);
+  CHECK(a.probes() > 0);
+}
+
 TEST_CASE("LoadAdaptation: small differences and unmatched loops change nothing",
           "[core][parallel]") {
-  SECTION("the caller alone faster by less than the margin") {
+  SECTION("the caller alone faster by less than its margin") {
     LoadAdaptation a;
-    Simulation sim{[](double) { return 1 / (1 + LoadAdaptation::kMargin / 2); }};
+    Simulation sim{[](double) { return 1 / (1 + LoadAdaptation::kMarginToCaller / 2); }};
     sim.run(a, 300);
     CHECK(a.workers_chosen());
     CHECK(a.switches() == 0);
+  }
+  SECTION("the workers faster by less than theirs, once on the caller alone") {
+    LoadAdaptation a;
+    Simulation sim{[](double t) { return t < 10 ? 0.5 : 1 + LoadAdaptation::kMargin / 2; }};
+    sim.run(a, 300);
+    CHECK_FALSE(a.workers_chosen());
+    CHECK(a.switches() == 1);
   }
   SECTION("no loop timed both ways") {
     LoadAdaptation a;

@@ -28,8 +28,12 @@ namespace gofresh::detail {
 /// A cycle: an exploitation period in the chosen mode, whose last kMeasure seconds are timed;
 /// then the other mode for kSettle seconds untimed (the kernel's per-thread load averages,
 /// which steer its placement, take a few hundred milliseconds to follow a change) and kMeasure
-/// seconds timed. The loops timed both ways (same body, same item count) decide: the other mode
-/// is taken if it ran them more than kMargin faster. The exploitation period starts at
+/// seconds timed. The loops timed both ways (same body, same item count) decide, each loop timed
+/// from its start to the next loop's start (at most kGapCap after its end), so that the serial
+/// work between loops, which the workers' spinning slows on a loaded machine, counts too. The
+/// caller alone is taken if it ran them more than kMarginToCaller faster, the workers if they ran
+/// them more than kMargin faster: at about the same speed one thread is the better choice, as it
+/// leaves the other core to whatever else runs. The exploitation period starts at
 /// kFirstPeriod and doubles each time the choice stands (quadruples when the other mode lost by
 /// more than kClearMargin), up to kLongestPeriod, so on an idle machine the probes cost about 1%
 /// (a 1.5 s probe at two thirds of the speed a minute).
@@ -42,7 +46,11 @@ class LoadAdaptation {
   static constexpr double kLongestPeriod = 60.0;
   static constexpr double kSettle = 0.5;
   static constexpr double kMeasure = 1.0;
-  static constexpr double kMargin = 0.1;
+  static constexpr double kMargin = 0.1;           // to switch to the workers
+  static constexpr double kMarginToCaller = 0.03;  // to switch to the caller alone
+  // The most of the time between a loop's end and the next loop's start that counts as its own:
+  // the workers' spinning after a loop lasts a fraction of it (thread_pool.hpp's kYieldFor).
+  static constexpr double kGapCap = 1e-3;
   static constexpr double kClearMargin = 0.3;
   // Less time than this of loops timed both ways decides nothing.
   static constexpr double kMinEvidence = 0.05;
@@ -51,6 +59,12 @@ class LoadAdaptation {
   /// the workers. record() then times it (a loop that is not recorded, one that threw, say, is
   /// simply not timed).
   [[nodiscard]] bool use_workers(double now) {
+    if (pending_) {
+      pending_ = false;
+      if (pending_timing_)
+        window(pending_running_)
+            .add(pending_key_, pending_seconds_ + std::clamp(now - pending_end_, 0.0, kGapCap));
+    }
     if (!started_) {
       started_ = true;
       phase_end_ = now + kFirstProbeAt;
@@ -63,9 +77,15 @@ class LoadAdaptation {
   }
 
   /// Records the loop use_workers() was last asked about: `key` identifies its body and item
-  /// count, `seconds` its wall time.
-  void record(std::uint64_t key, double seconds) {
-    if (timing_) window(running_).add(key, seconds);
+  /// count, `seconds` its wall time, `end` the time it ended (on use_workers' clock). Its time
+  /// until the next loop starts is added then.
+  void record(std::uint64_t key, double seconds, double end) {
+    pending_ = true;
+    pending_key_ = key;
+    pending_seconds_ = seconds;
+    pending_end_ = end;
+    pending_running_ = running_;
+    pending_timing_ = timing_;
   }
 
   /// The mode chosen (the one outside probes).
@@ -158,7 +178,7 @@ class LoadAdaptation {
       other_time += weight * o->seconds / o->count;
     }
     if (chosen_time < kMinEvidence || other_time < kMinEvidence) return;
-    if (chosen_time > (1 + kMargin) * other_time) {
+    if (chosen_time > (1 + (workers_ ? kMarginToCaller : kMargin)) * other_time) {
       workers_ = !workers_;
       ++switches_;
       period_ = kFirstPeriod;
@@ -179,6 +199,13 @@ class LoadAdaptation {
   int probes_ = 0;
   int switches_ = 0;
   std::array<Window, 2> windows_{};
+  // The last loop, recorded once the next one starts.
+  bool pending_ = false;
+  bool pending_running_ = false;
+  bool pending_timing_ = false;
+  std::uint64_t pending_key_ = 0;
+  double pending_seconds_ = 0;
+  double pending_end_ = 0;
 };
 
 }  // namespace gofresh::detail

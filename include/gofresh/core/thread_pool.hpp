@@ -147,7 +147,8 @@ class ThreadPool {
     const double start = adapt_ ? seconds_now() : 0;
     if (adapt_ && !adaptation_.use_workers(start)) {
       run_inline(n, body, flush);
-      adaptation_.record(body.key(n), seconds_now() - start);
+      const double end = seconds_now();
+      adaptation_.record(body.key(n), end - start, end);
       return;
     }
     Job job{body, n, flush, std::min(threads_.load(), kMaxBlocks)};
@@ -166,7 +167,10 @@ class ThreadPool {
     job_.store(nullptr);
     while (inside_.load() > 0) std::this_thread::yield();
     if (job.error) std::rethrow_exception(job.error);
-    if (adapt_) adaptation_.record(body.key(n), seconds_now() - start);
+    if (adapt_) {
+      const double end = seconds_now();
+      adaptation_.record(body.key(n), end - start, end);
+    }
   }
 
  private:
