@@ -33,7 +33,7 @@ struct Simulation {
       const bool workers = a.use_workers(now);
       const double s = speedup(now);
       const double dt = workers ? caller_time[k] / s : caller_time[k];
-      a.record(key_of(workers, k), dt, now + dt);
+      a.record(key_of(workers, k), now, now + dt);
       const double gap = serial(workers);
       if (now >= from) {
         total += dt + gap;

@@ -59,11 +59,12 @@ class LoadAdaptation {
   /// the workers. record() then times it (a loop that is not recorded, one that threw, say, is
   /// simply not timed).
   [[nodiscard]] bool use_workers(double now) {
+    // running_ and timing_ still describe the pending loop.
     if (pending_) {
       pending_ = false;
-      if (pending_timing_)
-        window(pending_running_)
-            .add(pending_key_, pending_seconds_ + std::clamp(now - pending_end_, 0.0, kGapCap));
+      if (timing_)
+        window(running_).add(
+            pending_key_, std::clamp(now, pending_end_, pending_end_ + kGapCap) - pending_start_);
     }
     if (!started_) {
       started_ = true;
@@ -77,15 +78,13 @@ class LoadAdaptation {
   }
 
   /// Records the loop use_workers() was last asked about: `key` identifies its body and item
-  /// count, `seconds` its wall time, `end` the time it ended (on use_workers' clock). Its time
-  /// until the next loop starts is added then.
-  void record(std::uint64_t key, double seconds, double end) {
+  /// count, `start` and `end` when it started and ended (on use_workers' clock). Its time until
+  /// the next loop starts is added at the next use_workers().
+  void record(std::uint64_t key, double start, double end) {
     pending_ = true;
     pending_key_ = key;
-    pending_seconds_ = seconds;
+    pending_start_ = start;
     pending_end_ = end;
-    pending_running_ = running_;
-    pending_timing_ = timing_;
   }
 
   /// The mode chosen (the one outside probes).
@@ -201,10 +200,8 @@ class LoadAdaptation {
   std::array<Window, 2> windows_{};
   // The last loop, recorded once the next one starts.
   bool pending_ = false;
-  bool pending_running_ = false;
-  bool pending_timing_ = false;
   std::uint64_t pending_key_ = 0;
-  double pending_seconds_ = 0;
+  double pending_start_ = 0;
   double pending_end_ = 0;
 };
 

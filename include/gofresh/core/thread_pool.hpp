@@ -147,8 +147,7 @@ class ThreadPool {
     const double start = adapt_ ? seconds_now() : 0;
     if (adapt_ && !adaptation_.use_workers(start)) {
       run_inline(n, body, flush);
-      const double end = seconds_now();
-      adaptation_.record(body.key(n), end - start, end);
+      adaptation_.record(body.key(n), start, seconds_now());
       return;
     }
     Job job{body, n, flush, std::min(threads_.load(), kMaxBlocks)};
@@ -167,10 +166,7 @@ class ThreadPool {
     job_.store(nullptr);
     while (inside_.load() > 0) std::this_thread::yield();
     if (job.error) std::rethrow_exception(job.error);
-    if (adapt_) {
-      const double end = seconds_now();
-      adaptation_.record(body.key(n), end - start, end);
-    }
+    if (adapt_) adaptation_.record(body.key(n), start, seconds_now());
   }
 
  private:
