@@ -1,7 +1,9 @@
 // RNet throughput.
 //
 //   * RNetTrainStep: training pairs/s (two encoder passes, comparator, backward, Adam) at batch
-//     512 for the maze and walker sizes;
+//     512 for the maze and walker sizes; RNetTrainStepWorkersAlways the same with the thread
+//     pool's load adaptation off (no probe on the caller alone), to read the second thread's
+//     gain on an idle machine apart from the probes' cost in a short run;
 //   * OneAgainstMany: one state scored against every node, pairs/s, through the fast path
 //     (folded BatchNorm, comparator first layer split and precomputed per node) and through the
 //     plain path (the folded comparator on the concatenated pair, replicated per node), in the
@@ -28,7 +30,7 @@ RNetConfig config_of(int64_t which) {
 }
 const char* name_of(int64_t which) { return which == 0 ? "maze" : "walker"; }
 
-void BM_RNetTrainStep(benchmark::State& state) {
+void train_step(benchmark::State& state) {
   gofresh::set_num_threads(static_cast<int>(state.range(1)));
   const RNetConfig config = config_of(state.range(0));
   gofresh::Rng rng(1);
@@ -49,8 +51,18 @@ void BM_RNetTrainStep(benchmark::State& state) {
                                                  benchmark::Counter::kIsRate);
   gofresh::bench::count_load_adaptation(state);
 }
+void BM_RNetTrainStep(benchmark::State& state) { train_step(state); }
+void BM_RNetTrainStepWorkersAlways(benchmark::State& state) {
+  gofresh::set_adapt_to_load(false);
+  train_step(state);
+  gofresh::set_adapt_to_load(true);
+}
 BENCHMARK(BM_RNetTrainStep)
     ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"walker", "threads"})
+    ->UseRealTime();
+BENCHMARK(BM_RNetTrainStepWorkersAlways)
+    ->ArgsProduct({{0, 1}, {2}})
     ->ArgNames({"walker", "threads"})
     ->UseRealTime();
 

@@ -70,6 +70,26 @@ TEST_CASE("parallel_for: nested loops and loops from several threads at once", "
     for (const int n : v) REQUIRE(n == 20);
 }
 
+TEST_CASE("run_on_caller: the loops inside it run on the calling thread", "[core][parallel]") {
+  gofresh::set_num_threads(2);
+  const auto caller = std::this_thread::get_id();
+  std::vector<std::thread::id> ran(1000);
+  int calls = 0;
+  gofresh::run_on_caller([&] {
+    ++calls;
+    gofresh::parallel_for(1000, [&](gofresh::Index i) {
+      ran[static_cast<std::size_t>(i)] = std::this_thread::get_id();
+    });
+  });
+  CHECK(calls == 1);
+  for (const auto& id : ran) REQUIRE(id == caller);
+  CHECK_THROWS_WITH(gofresh::run_on_caller([] { throw std::runtime_error("inside"); }), "inside");
+  // A loop after it uses the workers again.
+  std::vector<int> seen(1000, 0);
+  gofresh::parallel_for(1000, [&](gofresh::Index i) { ++seen[static_cast<std::size_t>(i)]; });
+  for (const int n : seen) REQUIRE(n == 1);
+}
+
 TEST_CASE("set_num_threads: bounds and the count parallel loops report", "[core][parallel]") {
   gofresh::set_num_threads(3);
   CHECK(gofresh::num_threads() == 3);

@@ -57,6 +57,14 @@ void parallel_for(Index n, Body&& body) {
   detail::ThreadPool::instance().run(n, detail::ItemFunction(call), flushes_denormals());
 }
 
+/// Calls `body()` on the calling thread, with every parallel loop inside it run there too (as
+/// inside a work item). For work too small to pay for handing loops to other threads; results
+/// are the same either way.
+template <class Body>
+void run_on_caller(Body&& body) {
+  parallel_for(1, [&](Index) { body(); });
+}
+
 /// Calls `body(chunk, begin, end)` over [0, n) cut into chunks of `chunk_size` items (the last
 /// may be shorter). Chunk boundaries depend only on n and chunk_size.
 /// @pre chunk_size > 0

@@ -51,6 +51,7 @@ class Adam {
       v_.push_back(Matrix<S>::Zero(p.value->rows(), p.value->cols()));
     }
     slices_ = parameter_slices(params_);
+    for (const auto& p : params_) elements_ += p.value->size();
   }
 
   /// Applies one update from the current gradients (which are left as they are).
@@ -64,8 +65,9 @@ class Adam {
     const double bias2 = 1.0 - std::pow(config_.beta2, static_cast<double>(t_));
     const auto step_size = static_cast<S>(config_.lr / bias1);
     const auto sqrt_bias2 = static_cast<S>(std::sqrt(bias2));
-    // Element-wise, so the slices can go to any thread.
-    parallel_for(static_cast<Index>(slices_.size()), [&](Index k) {
+    // Element-wise, so the slices can go to any thread; a small network's update (the maze
+    // RNet's 6 k parameters: 2.6 us on one thread, 6.4 us on two) stays on the caller.
+    const auto update = [&](Index k) {
       const ParameterSlice& sl = slices_[static_cast<std::size_t>(k)];
       auto theta = slice_of(*params_[sl.index].value, sl);
       auto g = slice_of(*params_[sl.index].grad, sl);
@@ -79,7 +81,12 @@ class Adam {
         v = b2 * v + (S(1) - b2) * g.square();
       }
       theta -= step_size * m / (v.sqrt() / sqrt_bias2 + eps);
-    });
+    };
+    const auto n = static_cast<Index>(slices_.size());
+    if (elements_ < kParallelFrom)
+      for (Index k = 0; k < n; ++k) update(k);
+    else
+      parallel_for(n, update);
   }
 
   /// Zeroes the gradients of the optimised parameters.
@@ -118,10 +125,14 @@ class Adam {
   }
 
  private:
+  // Parameters below which step() runs on the calling thread.
+  static constexpr Index kParallelFrom = 16'384;
+
   std::vector<Parameter<S>> params_;
   AdamConfig config_;
   std::vector<Matrix<S>> m_, v_;
   std::vector<ParameterSlice> slices_;
+  Index elements_ = 0;
   long long t_ = 0;
 };
 

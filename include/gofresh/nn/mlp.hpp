@@ -73,6 +73,12 @@ class MLP {
   [[nodiscard]] Index input_dim() const noexcept { return config_.input_dim; }
   [[nodiscard]] Index output_dim() const noexcept { return config_.output_dim; }
   [[nodiscard]] const MLPConfig& config() const noexcept { return config_; }
+  /// Multiply-adds of the linear layers' forward pass per batch column.
+  [[nodiscard]] Index multiply_adds_per_column() const noexcept {
+    Index total = 0;
+    for (const auto& l : linear_) total += l.in_dim() * l.out_dim();
+    return total;
+  }
 
   /// Runs the network on a batch (`input_dim x batch`); the input is copied, so any block
   /// expression may be passed. Returns `output_dim x batch`.

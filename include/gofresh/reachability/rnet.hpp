@@ -80,13 +80,19 @@ class SiameseRNet {
     // backward. In training mode each side normalises with its own batch statistics, so the
     // two passes are independent and run as two work items: whole passes per thread instead
     // of a parallel loop per layer, whose per-layer hand-offs cost more than they save at
-    // these sizes. Each pass is computed the same way on any thread count.
-    nn::copy_parameters(twin_, encoder_);
+    // these sizes. Each pass is computed the same way on any thread count. The twin's item
+    // writes the twin's memory itself (its parameters here, its gradients in backward): written
+    // by the caller, every line of it would move between cores before the twin's pass (at the
+    // maze's sizes the twin's pass took 112 us on a worker against 81 us on the caller; 90 us
+    // so).
     const Matrix<S>* sides[2] = {nullptr, nullptr};
     parallel_for(2, [&](Index side) {
-      sides[static_cast<std::size_t>(side)] =
-          side == 0 ? &encoder_.forward(obs_from.topRows(config_.dims_to_keep))
-                    : &twin_.forward(obs_to.topRows(config_.dims_to_keep));
+      if (side == 0) {
+        sides[0] = &encoder_.forward(obs_from.topRows(config_.dims_to_keep));
+      } else {
+        nn::copy_parameters(twin_, encoder_);
+        sides[1] = &twin_.forward(obs_to.topRows(config_.dims_to_keep));
+      }
     });
     const Matrix<S>& ea = *sides[0];
     const Matrix<S>& eb = *sides[1];
@@ -99,7 +105,7 @@ class SiameseRNet {
     pair_.resize(2 * f, ea.cols());
     pair_.topRows(f) = ea;
     pair_.bottomRows(f) = eb;
-    logits_ = comparator_.forward(pair_).row(0).array() - bias_(0, 0);
+    on_caller_if_small([&] { logits_ = comparator_.forward(pair_).row(0).array() - bias_(0, 0); });
     return logits_;
   }
 
@@ -108,16 +114,18 @@ class SiameseRNet {
     const Index f = config_.feat_size;
     dbias_(0, 0) -= dlogits.sum();
     dout_ = dlogits;
-    const Matrix<S>& dpair = comparator_.backward(dout_, true);
-    dside_[0] = dpair.topRows(f);
-    dside_[1] = dpair.bottomRows(f);
-    nn::zero_grad(twin_.parameters());
+    const Matrix<S>* dpair = nullptr;
+    on_caller_if_small([&] { dpair = &comparator_.backward(dout_, true); });
     // The two sides' backward passes are independent too (see forward).
     parallel_for(2, [&](Index side) {
-      if (side == 0)
+      if (side == 0) {
+        dside_[0] = dpair->topRows(f);
         encoder_.backward(dside_[0]);
-      else
+      } else {
+        dside_[1] = dpair->bottomRows(f);
+        nn::zero_grad(twin_.parameters());
         twin_.backward(dside_[1]);
+      }
     });
     // Both sides share the encoder's parameters: sum the twin's gradients into it.
     const auto mine = encoder_.parameters();
@@ -158,6 +166,22 @@ class SiameseRNet {
   [[nodiscard]] FoldedRNet<S> fold() const { return FoldedRNet<S>(*this); }
 
  private:
+  // Below this many multiply-adds per pass the comparator runs on the calling thread: each of
+  // its layers is several parallel loops (product, batch statistics, normalisation,
+  // activation), and at the maze's 32-16-1 sizes their hand-offs cost more than the second
+  // thread brings at any batch measured (fwd + bwd at batch 512: 68 us on two threads, 31 us
+  // on one; at 8192, 670 against 576), while the walker's 256-128-128-128-1 gains from it
+  // from batch 256 (17 M multiply-adds: 855 against 934 us).
+  static constexpr Index kComparatorOnCallerBelow = 8'000'000;
+
+  template <class Body>
+  void on_caller_if_small(Body&& body) {
+    if (comparator_.multiply_adds_per_column() * pair_.cols() < kComparatorOnCallerBelow)
+      run_on_caller(body);
+    else
+      body();
+  }
+
   static void copy_buffers(Encoder& to, Encoder& from) {
     const auto t = to.buffers();
     const auto f = from.buffers();
