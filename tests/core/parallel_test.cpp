@@ -84,7 +84,7 @@ TEST_CASE("run_on_caller: the loops inside it run on the calling thread", "[core
   CHECK(calls == 1);
   for (const auto& id : ran) REQUIRE(id == caller);
   CHECK_THROWS_WITH(gofresh::run_on_caller([] { throw std::runtime_error("inside"); }), "inside");
-  // A loop after it uses the workers again.
+  // The pool is left as it was: a loop after it covers its range once.
   std::vector<int> seen(1000, 0);
   gofresh::parallel_for(1000, [&](gofresh::Index i) { ++seen[static_cast<std::size_t>(i)]; });
   for (const int n : seen) REQUIRE(n == 1);
