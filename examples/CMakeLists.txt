@@ -115,17 +115,33 @@ if(GOFRESH_BUILD_TESTS)
       ${_work}/umaze_pipeline/her/results.json --picture ${_work}/umaze_pipeline/compare.svg)
   set_tests_properties(example_umaze_compare PROPERTIES FIXTURES_REQUIRED "umaze_gofresh;umaze_her"
     PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|.*\\| her \\| 1 \\|")
-  # A run with an overridden setting is a row of its own in compare, not another seed.
-  add_test(NAME example_umaze_tiny_temperature
-    COMMAND umaze --preset tiny --seed 3 --method gofresh --reward-temperature 4
-      --out ${_work}/umaze_pipeline_t4)
-  set_tests_properties(example_umaze_tiny_temperature PROPERTIES FIXTURES_SETUP umaze_t4)
-  add_test(NAME example_umaze_compare_settings
-    COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
-      ${_work}/umaze_pipeline_t4/gofresh/results.json)
-  set_tests_properties(example_umaze_compare_settings PROPERTIES
-    FIXTURES_REQUIRED "umaze_gofresh;umaze_t4"
-    PASS_REGULAR_EXPRESSION "gofresh \\[reward_temperature=-\\].*gofresh \\[reward_temperature=4(\\.0)?\\] \\| 1 \\|")
+  # A run with an overridden setting trains, and is a row of its own in compare, not another
+  # seed: the default's row shows the setting as "-", the override's its value.
+  function(gofresh_setting_row_test name setting value_pattern)
+    add_test(NAME example_umaze_tiny_${name}
+      COMMAND umaze --preset tiny --seed 3 --method gofresh ${ARGN}
+        --out ${_work}/umaze_pipeline_${name})
+    set_tests_properties(example_umaze_tiny_${name} PROPERTIES FIXTURES_SETUP umaze_${name}
+      PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
+    add_test(NAME example_umaze_compare_${name}
+      COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
+        ${_work}/umaze_pipeline_${name}/gofresh/results.json)
+    set_tests_properties(example_umaze_compare_${name} PROPERTIES
+      FIXTURES_REQUIRED "umaze_gofresh;umaze_${name}"
+      PASS_REGULAR_EXPRESSION
+        "gofresh \\[${setting}=-\\].*gofresh \\[${setting}=${value_pattern}\\] \\| 1 \\|")
+  endfunction()
+  gofresh_setting_row_test(t4 reward_temperature "4(\\.0)?" --reward-temperature 4)
+  # Standardised observations for the policy.
+  gofresh_setting_row_test(normalized normalize_observations true --normalize-observations true)
+  # A trained policy evaluated on another goal set: the same checkpoint, a result file of its
+  # own named after the goal file.
+  add_test(NAME example_umaze_tiny_eval_goals
+    COMMAND umaze --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
+      --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/umaze_goals.csv)
+  set_tests_properties(example_umaze_tiny_eval_goals PROPERTIES
+    FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
+    PASS_REGULAR_EXPRESSION "eval of epoch 2: .*wrote .*eval-none-umaze_goals.json")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"

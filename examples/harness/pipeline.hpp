@@ -205,6 +205,8 @@ struct Preset {
   std::optional<double> reward_temperature = std::nullopt;
   /// SAC's entropy weight alpha for every method, when the budget calls for another.
   std::optional<double> sac_alpha = std::nullopt;
+  /// Whether the policy networks read standardised observations (the reference: raw).
+  bool normalize_observations = false;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -242,6 +244,7 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
   if (p.sac_lr) s.sac.lr = *p.sac_lr;
   if (p.reward_temperature && uses_rnet(method)) s.gofresh.temperature = *p.reward_temperature;
   if (p.sac_alpha) s.sac.alpha = *p.sac_alpha;
+  s.normalize_observations = p.normalize_observations;
   return s;
 }
 
@@ -256,6 +259,7 @@ struct PipelineOptions {
   std::optional<double> sac_lr;
   std::optional<double> reward_temperature;
   std::optional<double> sac_alpha;
+  std::optional<bool> normalize_observations;
   std::optional<bool> trajectory_consistent;
   std::uint64_t seed = 0;
   int threads = num_threads();
@@ -291,6 +295,9 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
       ->check(CLI::PositiveNumber);
   app.add_option("--sac-alpha", o.sac_alpha, "override SAC's entropy weight alpha")
       ->check(CLI::PositiveNumber);
+  app.add_option("--normalize-observations", o.normalize_observations,
+                 "policy networks read observations standardised by the dataset's mean and "
+                 "standard deviation (default false: raw, as the reference)");
   app.add_option("--reward-temperature", o.reward_temperature,
                  "override the temperature T of GO-FRESH's RNet reward sigmoid(logit / T) "
                  "(the reference's is 1)")
@@ -318,8 +325,9 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "evaluation with --planner graph: a waypoint is reached when the RNet's logit "
                  "from the state to it exceeds this (default 0, sigmoid 0.5)");
   app.add_flag("--eval-only", o.eval_only,
-               "evaluate the method's trained policy (its checkpoint) without training; writes "
-               "OUT/<method>/eval-<planner>.json");
+               "evaluate the method's trained policy (its checkpoint) without training, on "
+               "the run's goals or those of --eval-goals; writes "
+               "OUT/<method>/eval-<planner>[-<goal file's stem>].json");
   app.add_option("--stop-after", o.stop_after, "last stage to run")
       ->check(CLI::IsMember({"rnet", "graph", "policy"}));
   o.compare = app.add_subcommand("compare", "tabulate and draw result files of several runs");
@@ -387,6 +395,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.sac_lr) p.sac_lr = *o.sac_lr;
   if (o.reward_temperature) p.reward_temperature = *o.reward_temperature;
   if (o.sac_alpha) p.sac_alpha = *o.sac_alpha;
+  if (o.normalize_observations) p.normalize_observations = *o.normalize_observations;
   check_utf8("--out", o.out);
   check_utf8("--data", o.data_dir);
   check_utf8("--eval-goals", o.eval_goals);
@@ -413,6 +422,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.sac_lr) policy_overrides["sac_lr"] = *o.sac_lr;
   if (o.reward_temperature) policy_overrides["reward_temperature"] = *o.reward_temperature;
   if (o.sac_alpha) policy_overrides["sac_alpha"] = *o.sac_alpha;
+  if (o.normalize_observations)
+    policy_overrides["normalize_observations"] = *o.normalize_observations;
   results["config"].update(policy_overrides);
   const fs::path method_dir = out / o.method;
   const fs::path results_path =
@@ -420,7 +431,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
       : o.eval_only            ? method_dir / ("eval-" +
                                     planner_label(o.planner == "graph" ? o.planner_lookahead : 0,
                                                   o.planner_reach_logit) +
-                                    ".json")
+                                    goals_label(o.eval_goals) + ".json")
                                : method_dir / "results.json";
   const bool plan = o.planner == "graph";
   // One run at a time writes a directory of results (the shared RNet and graph files are

@@ -2,6 +2,7 @@
 // offline with checkpoints and per-epoch metrics, evaluate, and summarise the results as JSON.
 #pragma once
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <string>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/data/observation_normalizer.hpp>
 #include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/reachability_graph.hpp>
 #include <gofresh/relabel/actionable_models.hpp>
@@ -38,6 +40,17 @@ inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
   std::string label = lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
   if (reach_logit != 0.0) label += cat("-R", reach_logit);
   return label;
+}
+
+/// The suffix an evaluation on a goal file adds to its result file's name: "" for the built-in
+/// goals, else "-" and the file's stem, characters other than letters, digits, '-' and '_' as
+/// '_'.
+inline std::string goals_label(const std::string& goals_file) {
+  if (goals_file.empty()) return "";
+  std::string stem = fs::path(goals_file).stem().string();
+  for (char& ch : stem)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+  return "-" + stem;
 }
 
 /// The methods of the paper's comparison and ablations.
@@ -78,13 +91,19 @@ struct PolicySettings {
   /// kOracle: the ground-truth distance between dataset states s and g, and its reward scale.
   std::function<double(Index, Index)> oracle_distance;
   double oracle_scale = 1.0;
+  /// The policy networks read standardised observations (ObservationNormalizer fitted to the
+  /// dataset); false, the reference's raw observations, by default.
+  bool normalize_observations = false;
 };
 
 inline json settings_json(const PolicySettings& s) {
-  return {{"trainer", config_json(s.trainer)}, {"buffer_capacity", s.buffer_capacity},
-          {"eval_episodes", s.eval.episodes},  {"sac", config_json(s.sac)},
-          {"gofresh", config_json(s.gofresh)}, {"hindsight", config_json(s.hindsight)},
-          {"oracle_scale", s.oracle_scale}};
+  json j = {{"trainer", config_json(s.trainer)}, {"buffer_capacity", s.buffer_capacity},
+            {"eval_episodes", s.eval.episodes},  {"sac", config_json(s.sac)},
+            {"gofresh", config_json(s.gofresh)}, {"hindsight", config_json(s.hindsight)},
+            {"oracle_scale", s.oracle_scale}};
+  // Only when set, so that the keys of policies trained before the option stay valid.
+  if (s.normalize_observations) j["normalize_observations"] = true;
+  return j;
 }
 
 /// Calls body(relabeler) with the relabeler of `method`. Methods on the RNet need the graph,
@@ -173,6 +192,16 @@ inline std::string format_duration(double seconds) {
 /// actions.
 using BatchPolicy = std::function<Matrix<float>(const Matrix<float>&, const Matrix<float>&)>;
 
+/// A policy key without what concerns evaluation alone (the goal set, its size, the number of
+/// evaluation episodes): a trained policy evaluated on other goals is the same policy.
+inline json training_part(json key) {
+  if (!key.is_object()) return key;
+  key.erase("eval_goals_count");
+  if (auto c = key.find("config"); c != key.end() && c->is_object()) c->erase("eval_goals");
+  if (auto s = key.find("settings"); s != key.end() && s->is_object()) s->erase("eval_episodes");
+  return key;
+}
+
 /// What the policy stage of one method runs.
 struct PolicyRun {
   fs::path dir;  ///< metrics.jsonl, checkpoint.bin, checkpoint.json
@@ -211,7 +240,21 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   SACConfig sac_config = settings.sac;
   sac_config.seed = seed;
   Agent agent(std::move(actor), std::move(critic), sac_config);
-  ReplayBuffer buffer(data, settings.buffer_capacity);
+  // With normalized observations the buffer and the relabelers read a standardised copy of the
+  // dataset (the same indices, so the graph, the embeddings and oracle distances on indices
+  // carry over); the policy sees standardised states and goals at evaluation too.
+  const ObservationNormalizer normalizer = settings.normalize_observations
+                                               ? ObservationNormalizer::fit(data)
+                                               : ObservationNormalizer::identity(data.obs_dim());
+  const EpisodeDataset normalized_data =
+      settings.normalize_observations ? normalizer.normalized(data) : EpisodeDataset();
+  // The dataset as the policy sees it.
+  const EpisodeDataset& pdata = settings.normalize_observations ? normalized_data : data;
+  const auto agent_act = [&](Agent& a, const Matrix<float>& obs, const Matrix<float>& goal) {
+    if (!settings.normalize_observations) return Matrix<float>(a.act(obs, goal));
+    return Matrix<float>(a.act(normalizer(obs), normalizer(goal)));
+  };
+  ReplayBuffer buffer(pdata, settings.buffer_capacity);
   OfflineTrainerConfig trainer_config = settings.trainer;
   trainer_config.seed = seed;
   EvaluationConfig eval_config = settings.eval;
@@ -220,7 +263,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   json out;
   json history = json::array();
   std::vector<std::string> metric_lines;
-  with_relabeler(method, data, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
+  with_relabeler(method, pdata, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
     OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
     // The checkpoint carries its key and the evaluations so far as its label, so a
     // checkpoint of another run (or a half-finished pair of files) is never resumed.
@@ -234,7 +277,11 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
         std::fprintf(stderr, "%s: %s: not resuming from %s (%s)\n", program.c_str(),
                      method_name(method).c_str(), checkpoint.c_str(), e.what());
       }
-      if (meta.is_object() && meta.value("key", json()) == key) {
+      // Training resumes only under the same key (its evaluation history is of those goals);
+      // an evaluation alone needs the same trained policy.
+      if (meta.is_object() &&
+          (run.eval_only ? training_part(meta.value("key", json())) == training_part(key)
+                         : meta.value("key", json()) == key)) {
         trainer.load(checkpoint);
         history = meta["eval_history"];
         std::istringstream lines(
@@ -251,7 +298,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
     const auto loop_start = std::chrono::steady_clock::now();
     auto evaluate_agent = [&](Agent& a) {
       auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-        return Matrix<float>(a.act(obs, goal));
+        return agent_act(a, obs, goal);
       };
       if (planner == nullptr) return evaluate(env, act, eval_config);
       PlannedPolicy planned(*planner, act);
@@ -271,7 +318,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
                    r.overall.final_distance);
       if (run.with_policy)
         run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
-          return Matrix<float>(agent.act(obs, goal));
+          return agent_act(agent, obs, goal);
         });
       return;
     }
@@ -327,7 +374,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
     if (!out.contains("eval") && !history.empty()) out["eval"] = history.back();
     if (run.with_policy)
       run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
-        return Matrix<float>(agent.act(obs, goal));
+        return agent_act(agent, obs, goal);
       });
   });
   if (out.contains("eval"))

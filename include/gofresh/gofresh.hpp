@@ -18,6 +18,7 @@
 
 #include "gofresh/data/collect.hpp"
 #include "gofresh/data/episode_dataset.hpp"
+#include "gofresh/data/observation_normalizer.hpp"
 #include "gofresh/data/replay_buffer.hpp"
 
 #include "gofresh/envs/point_umaze.hpp"
