@@ -134,6 +134,8 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_setting_row_test(t4 reward_temperature "4(\\.0)?" --reward-temperature 4)
   # Standardised observations for the policy.
   gofresh_setting_row_test(normalized normalize_observations true --normalize-observations true)
+  # Goals as position offsets for the policy.
+  gofresh_setting_row_test(relative relative_goal_dims 2 --relative-goal-dims 2)
   # A trained policy evaluated on another goal set: the same checkpoint, a result file of its
   # own named after the goal file.
   add_test(NAME example_umaze_tiny_eval_goals
@@ -162,6 +164,9 @@ if(GOFRESH_BUILD_TESTS)
     $<TARGET_FILE:umaze> --preset tiny --threads 100000 --out ${_work}/bad_threads)
   gofresh_expect_error(example_umaze_bad_seed "the seed must be an integer"
     $<TARGET_FILE:umaze> --preset tiny --seed -1 --out ${_work}/bad_seed)
+  gofresh_expect_error(example_umaze_bad_relative_goal_dims
+    "error: --relative-goal-dims 8: umaze's observations have 7 entries"
+    $<TARGET_FILE:umaze> --preset tiny --relative-goal-dims 8 --out ${_work}/bad_relative)
   add_test(NAME example_umaze_swapped_rnet COMMAND ${CMAKE_COMMAND}
     -DPROGRAM=$<TARGET_FILE:umaze> -DWORK=${_work}/swapped
     -P ${PROJECT_SOURCE_DIR}/tests/support/swapped_artifact.cmake)

@@ -22,6 +22,7 @@
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -207,6 +208,9 @@ struct Preset {
   std::optional<double> sac_alpha = std::nullopt;
   /// Whether the policy networks read standardised observations (the reference: raw).
   bool normalize_observations = false;
+  /// Leading goal entries the policy networks read as offsets from the observation (the
+  /// reference: 0, absolute goals).
+  Index relative_goal_dims = 0;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -245,6 +249,7 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
   if (p.reward_temperature && uses_rnet(method)) s.gofresh.temperature = *p.reward_temperature;
   if (p.sac_alpha) s.sac.alpha = *p.sac_alpha;
   s.normalize_observations = p.normalize_observations;
+  s.relative_goal_dims = p.relative_goal_dims;
   return s;
 }
 
@@ -260,6 +265,7 @@ struct PipelineOptions {
   std::optional<double> reward_temperature;
   std::optional<double> sac_alpha;
   std::optional<bool> normalize_observations;
+  std::optional<Index> relative_goal_dims;
   std::optional<bool> trajectory_consistent;
   std::uint64_t seed = 0;
   int threads = num_threads();
@@ -298,6 +304,10 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--normalize-observations", o.normalize_observations,
                  "policy networks read observations standardised by the dataset's mean and "
                  "standard deviation (default false: raw, as the reference)");
+  app.add_option("--relative-goal-dims", o.relative_goal_dims,
+                 "policy networks read the first K goal entries as offsets from the "
+                 "observation's (default 0: absolute goals, as the reference)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--reward-temperature", o.reward_temperature,
                  "override the temperature T of GO-FRESH's RNet reward sigmoid(logit / T) "
                  "(the reference's is 1)")
@@ -396,6 +406,12 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.reward_temperature) p.reward_temperature = *o.reward_temperature;
   if (o.sac_alpha) p.sac_alpha = *o.sac_alpha;
   if (o.normalize_observations) p.normalize_observations = *o.normalize_observations;
+  if (o.relative_goal_dims) p.relative_goal_dims = *o.relative_goal_dims;
+  // Checked here, before minutes of RNet and graph, not when the networks are made.
+  if (p.relative_goal_dims > env.obs_dim())
+    throw std::invalid_argument(cat("--relative-goal-dims ", p.relative_goal_dims, ": ",
+                                    spec.program, "'s observations have ", env.obs_dim(),
+                                    " entries"));
   check_utf8("--out", o.out);
   check_utf8("--data", o.data_dir);
   check_utf8("--eval-goals", o.eval_goals);
@@ -424,6 +440,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.sac_alpha) policy_overrides["sac_alpha"] = *o.sac_alpha;
   if (o.normalize_observations)
     policy_overrides["normalize_observations"] = *o.normalize_observations;
+  if (o.relative_goal_dims) policy_overrides["relative_goal_dims"] = *o.relative_goal_dims;
   results["config"].update(policy_overrides);
   const fs::path method_dir = out / o.method;
   const fs::path results_path =

@@ -94,6 +94,9 @@ struct PolicySettings {
   /// The policy networks read standardised observations (ObservationNormalizer fitted to the
   /// dataset); false, the reference's raw observations, by default.
   bool normalize_observations = false;
+  /// GoalNetworkConfig::relative_goal_dims: the first K goal entries reach the policy's goal
+  /// heads as offsets from the observation; 0, the reference's absolute goals, by default.
+  Index relative_goal_dims = 0;
 };
 
 inline json settings_json(const PolicySettings& s) {
@@ -103,6 +106,7 @@ inline json settings_json(const PolicySettings& s) {
             {"oracle_scale", s.oracle_scale}};
   // Only when set, so that the keys of policies trained before the option stay valid.
   if (s.normalize_observations) j["normalize_observations"] = true;
+  if (s.relative_goal_dims > 0) j["relative_goal_dims"] = s.relative_goal_dims;
   return j;
 }
 
@@ -234,7 +238,9 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   fs::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   Rng init(seed ^ 0x5ac);
-  const GoalNetworkConfig net{.obs_dim = data.obs_dim(), .act_dim = data.act_dim()};
+  const GoalNetworkConfig net{.obs_dim = data.obs_dim(),
+                              .act_dim = data.act_dim(),
+                              .relative_goal_dims = settings.relative_goal_dims};
   GaussianActor<float> actor(net, init);
   TwinCritic<float> critic(net, init);
   SACConfig sac_config = settings.sac;

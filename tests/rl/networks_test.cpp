@@ -162,6 +162,48 @@ TEST_CASE("Goal networks: invalid sizes are rejected with the field's name", "[r
                     Catch::Contains("act_dim"));
   CHECK_THROWS_WITH(GaussianActor<float>({.obs_dim = 3, .act_dim = 1, .trunk_layers = 0}, rng),
                     Catch::Contains("trunk"));
+  // An offset needs the entry in both the goal and the observation.
+  CHECK_THROWS_WITH(
+      TwinCritic<float>({.obs_dim = 3, .goal_dim = 2, .act_dim = 1, .relative_goal_dims = 3}, rng),
+      Catch::Contains("relative_goal_dims") && Catch::Contains("got 3"));
+  CHECK_THROWS_WITH(
+      GaussianActor<float>({.obs_dim = 3, .act_dim = 1, .relative_goal_dims = -1}, rng),
+      Catch::Contains("relative_goal_dims"));
+}
+
+TEST_CASE("Goal networks: relative goals are the absolute networks on goal - observation",
+          "[rl][networks]") {
+  // The same weights (the same seed); the relative networks get the goal itself, the absolute
+  // ones the goal with its first two entries less the observation's. Outputs and parameter
+  // gradients must agree, so the offset is what the goal head reads, forward and backward.
+  GoalNetworkConfig absolute = small_config();
+  GoalNetworkConfig relative = absolute;
+  relative.relative_goal_dims = 2;
+  Rng rng_a(21), rng_r(21), rng_x(22);
+  GaussianActor<double> actor_a(absolute, rng_a), actor_r(relative, rng_r);
+  TwinCritic<double> critic_a(absolute, rng_a), critic_r(relative, rng_r);
+  const Index n = 300;  // two batch chunks
+  const Matrix<double> obs = gofresh::test::random_matrix(rng_x, 3, n);
+  const Matrix<double> goal = gofresh::test::random_matrix(rng_x, 2, n);
+  const Matrix<double> noise = gofresh::test::random_matrix(rng_x, 2, n);
+  const Matrix<double> offset = goal - obs.topRows(2);
+  actor_a.sample(obs, offset, noise);
+  actor_r.sample(obs, goal, noise);
+  CHECK(actor_r.action().isApprox(actor_a.action(), 1e-12));
+  const Matrix<double> d_action = gofresh::test::random_matrix(rng_x, 2, n);
+  const RowVector<double> d_log_prob = gofresh::test::random_matrix(rng_x, 1, n);
+  actor_a.backward(d_action, d_log_prob);
+  actor_r.backward(d_action, d_log_prob);
+  const auto pa = actor_a.parameters();
+  const auto pr = actor_r.parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) CHECK(pr[i].grad->isApprox(*pa[i].grad, 1e-12));
+  const Matrix<double> q = critic_a.forward(obs, d_action, offset);
+  CHECK(critic_r.forward(obs, d_action, goal).isApprox(q, 1e-12));
+  critic_a.backward(q);
+  critic_r.backward(q);
+  const auto qa = critic_a.parameters();
+  const auto qr = critic_r.parameters();
+  for (std::size_t i = 0; i < qa.size(); ++i) CHECK(qr[i].grad->isApprox(*qa[i].grad, 1e-12));
 }
 
 TEST_CASE("Goal networks: the chunked form, chunks in any order, gives the plain calls' bits",

@@ -3,6 +3,7 @@
 /// 2.12): separate observation and goal heads feeding a ReLU trunk.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -31,6 +32,11 @@ struct GoalNetworkConfig {
   Index hidden = 256;        ///< width of the trunk's hidden layers
   Index trunk_layers = 2;    ///< hidden ReLU layers of the trunk
   TanhGaussianConfig gaussian{};
+  /// The first `relative_goal_dims` goal entries enter the goal head less the observation's
+  /// same entries (the goal as an offset, e.g. the position part of a pose); 0, the paper's
+  /// networks, gives the goal head the absolute goal. The observation head is unchanged, so no
+  /// information is lost: the offset helps a policy generalise short-range skill across places.
+  Index relative_goal_dims = 0;
 
   [[nodiscard]] Index goal_size() const noexcept { return goal_dim > 0 ? goal_dim : obs_dim; }
 
@@ -48,6 +54,11 @@ struct GoalNetworkConfig {
     GOFRESH_EXPECTS(gaussian.log_std_min < gaussian.log_std_max,
                     cat("GoalNetworkConfig: log_std range [", gaussian.log_std_min, ", ",
                         gaussian.log_std_max, "] is empty"));
+    GOFRESH_EXPECTS(relative_goal_dims >= 0 && relative_goal_dims <= obs_dim &&
+                        relative_goal_dims <= goal_size(),
+                    cat("GoalNetworkConfig: relative_goal_dims must be in [0, min(obs_dim, "
+                        "goal_dim)] = [0, ",
+                        std::min(obs_dim, goal_size()), "], got ", relative_goal_dims));
   }
 };
 
@@ -62,6 +73,17 @@ nn::MLP<S, nn::Tanh> make_head(Index in, const GoalNetworkConfig& c, Rng& rng) {
        .output_dim = c.head_features,
        .init = nn::Init::kXavierUniform},
       rng);
+}
+
+// Columns [c0, c0 + n) of the goal head's input: the goal, its first `k` entries less the
+// observation's (GoalNetworkConfig::relative_goal_dims). With k = 0 the goal itself is read.
+template <Scalar S, class D1, class D2>
+void head_goal_chunk(nn::MLP<S, nn::Tanh>& head, Index k, const Eigen::MatrixBase<D1>& obs,
+                     const Eigen::MatrixBase<D2>& goal, Matrix<S>& offset, Index c0, Index n) {
+  if (k == 0) return head.forward_chunk(goal, c0, n);
+  offset.middleCols(c0, n) = goal.middleCols(c0, n);
+  offset.middleCols(c0, n).topRows(k) -= obs.middleCols(c0, n).topRows(k);
+  head.forward_chunk(offset, c0, n);
 }
 
 }  // namespace detail
@@ -215,6 +237,7 @@ class GaussianActor {
     const Index n = obs.cols();
     obs_head_.begin_forward(obs);
     goal_head_.begin_forward(goal);
+    if (config_.relative_goal_dims > 0) goal_offset_.resize(goal.rows(), n);
     features_.resize(2 * config_.head_features, n);
     trunk_.begin_forward(features_);
     trunk_act_.begin_forward(trunk_.output_dim(), n);
@@ -223,7 +246,7 @@ class GaussianActor {
   void trunk_chunk(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& goal, Index c0,
                    Index n) {
     obs_head_.forward_chunk(obs, c0, n);
-    goal_head_.forward_chunk(goal, c0, n);
+    detail::head_goal_chunk(goal_head_, config_.relative_goal_dims, obs, goal, goal_offset_, c0, n);
     const Index f = config_.head_features;
     features_.middleCols(c0, n).topRows(f) = obs_head_.output().middleCols(c0, n);
     features_.middleCols(c0, n).bottomRows(f) = goal_head_.output().middleCols(c0, n);
@@ -240,6 +263,7 @@ class GaussianActor {
   const Matrix<S>* obs_ = nullptr;
   const Matrix<S>* goal_ = nullptr;
   Matrix<S> features_, trunk_grad_, d_obs_, d_goal_, deterministic_;
+  Matrix<S> goal_offset_;  // the goal head's input with relative_goal_dims > 0
 };
 
 /// The paper's twin critic: obs and goal heads shared by two Q trunks, each
@@ -309,6 +333,7 @@ class TwinCritic {
     const Index n = obs.cols();
     obs_head_.begin_forward(obs);
     goal_head_.begin_forward(goal);
+    if (config_.relative_goal_dims > 0) goal_offset_.resize(goal.rows(), n);
     input_.resize(2 * config_.head_features + act_dim(), n);
     q_[0].begin_forward(input_);
     q_[1].begin_forward(input_);
@@ -319,7 +344,7 @@ class TwinCritic {
   void forward_chunk(const Eigen::MatrixBase<D1>& obs, const Eigen::MatrixBase<D2>& action,
                      const Eigen::MatrixBase<D3>& goal, Index c0, Index n) {
     obs_head_.forward_chunk(obs, c0, n);
-    goal_head_.forward_chunk(goal, c0, n);
+    detail::head_goal_chunk(goal_head_, config_.relative_goal_dims, obs, goal, goal_offset_, c0, n);
     const Index f = config_.head_features;
     auto in = input_.middleCols(c0, n);
     in.topRows(f) = obs_head_.output().middleCols(c0, n);
@@ -406,6 +431,7 @@ class TwinCritic {
   const Matrix<S>* dq_ = nullptr;
   std::array<Matrix<S>, 2> dq_row_;  // dL/dQ_k as the trunks' 1 x n output gradients
   Matrix<S> input_, q_out_, d_obs_, d_goal_, d_action_;
+  Matrix<S> goal_offset_;  // the goal head's input with relative_goal_dims > 0
 };
 
 static_assert(Actor<GaussianActor<float>>);
