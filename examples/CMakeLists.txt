@@ -132,6 +132,7 @@ if(GOFRESH_BUILD_TESTS)
         "gofresh \\[${setting}=-\\].*gofresh \\[${setting}=${value_pattern}\\] \\| 1 \\|")
   endfunction()
   gofresh_setting_row_test(t4 reward_temperature "4(\\.0)?" --reward-temperature 4)
+  gofresh_setting_row_test(w10 rnet_weight "10(\\.0)?" --rnet-weight 10)
   # Standardised observations for the policy.
   gofresh_setting_row_test(normalized normalize_observations true --normalize-observations true)
   # Goals as position offsets for the policy.
@@ -149,6 +150,13 @@ if(GOFRESH_BUILD_TESTS)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"
       -P ${PROJECT_SOURCE_DIR}/tests/support/expect_error.cmake)
   endfunction()
+  # Evaluating settings that were never trained names the settings that differ.
+  gofresh_expect_error(example_umaze_tiny_eval_untrained
+    "no trained gofresh policy of these settings.*differ in .*settings.sac.alpha"
+    $<TARGET_FILE:umaze> --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
+    --eval-only --sac-alpha 0.5)
+  set_tests_properties(example_umaze_tiny_eval_untrained PROPERTIES
+    FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
   gofresh_expect_error(example_dataset_info_bad_path "error: .*missing: no such file"
     $<TARGET_FILE:dataset_info> ${_work}/missing)
   gofresh_expect_error(example_dataset_info_bad_file "error: .*savez.npz: no entry 'observations'"

@@ -58,18 +58,19 @@ Preset preset(const std::string& name) {
             1000000,
             500};
   if (name == "small")
-    return {10000,
-            1000,
-            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            graph,
-            {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
-            1000000,
-            500,
-            std::nullopt,
-            std::nullopt,
+    return {.episodes = 10000,
+            .length = 1000,
+            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            .graph = graph,
+            .trainer = {.epochs = 200,
+                        .updates_per_epoch = 1000,
+                        .batch_size = 256,
+                        .eval_interval = 20},
+            .buffer_capacity = 1000000,
+            .eval_episodes = 500,
             // alpha 0.01 instead of the reference's 0.05 for GO-FRESH: within this budget it
             // gave 0.361 against 0.305 over seeds 0-2, every room ahead (README).
-            0.01};
+            .sac_alpha = 0.01};
   return {100,
           200,
           {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},

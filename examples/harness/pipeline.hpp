@@ -211,6 +211,9 @@ struct Preset {
   /// Leading goal entries the policy networks read as offsets from the observation (the
   /// reference: 0, absolute goals).
   Index relative_goal_dims = 0;
+  /// The weight w of GO-FRESH's RNet reward term, when the budget calls for another than the
+  /// reference's (1 for the maze and the walker, 100 for the pusher).
+  std::optional<double> rnet_weight = std::nullopt;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -247,6 +250,7 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
   }
   if (p.sac_lr) s.sac.lr = *p.sac_lr;
   if (p.reward_temperature && uses_rnet(method)) s.gofresh.temperature = *p.reward_temperature;
+  if (p.rnet_weight && uses_rnet(method)) s.gofresh.rnet_weight = *p.rnet_weight;
   if (p.sac_alpha) s.sac.alpha = *p.sac_alpha;
   s.normalize_observations = p.normalize_observations;
   s.relative_goal_dims = p.relative_goal_dims;
@@ -263,6 +267,7 @@ struct PipelineOptions {
   std::optional<Index> batch_size, updates_per_epoch;
   std::optional<double> sac_lr;
   std::optional<double> reward_temperature;
+  std::optional<double> rnet_weight;
   std::optional<double> sac_alpha;
   std::optional<bool> normalize_observations;
   std::optional<Index> relative_goal_dims;
@@ -311,6 +316,10 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--reward-temperature", o.reward_temperature,
                  "override the temperature T of GO-FRESH's RNet reward sigmoid(logit / T) "
                  "(the reference's is 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--rnet-weight", o.rnet_weight,
+                 "override the weight w of GO-FRESH's RNet reward term "
+                 "w (sigmoid(logit / T) - 1) (the reference's is 1, 100 for the pusher)")
       ->check(CLI::PositiveNumber);
   app.add_option("--nearest-candidates", o.nearest_candidates,
                  cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
@@ -404,6 +413,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.batch_size) p.trainer.batch_size = *o.batch_size;
   if (o.sac_lr) p.sac_lr = *o.sac_lr;
   if (o.reward_temperature) p.reward_temperature = *o.reward_temperature;
+  if (o.rnet_weight) p.rnet_weight = *o.rnet_weight;
   if (o.sac_alpha) p.sac_alpha = *o.sac_alpha;
   if (o.normalize_observations) p.normalize_observations = *o.normalize_observations;
   if (o.relative_goal_dims) p.relative_goal_dims = *o.relative_goal_dims;
@@ -437,6 +447,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.batch_size) policy_overrides["batch_size"] = *o.batch_size;
   if (o.sac_lr) policy_overrides["sac_lr"] = *o.sac_lr;
   if (o.reward_temperature) policy_overrides["reward_temperature"] = *o.reward_temperature;
+  if (o.rnet_weight) policy_overrides["rnet_weight"] = *o.rnet_weight;
   if (o.sac_alpha) policy_overrides["sac_alpha"] = *o.sac_alpha;
   if (o.normalize_observations)
     policy_overrides["normalize_observations"] = *o.normalize_observations;

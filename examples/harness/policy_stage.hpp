@@ -196,6 +196,19 @@ inline std::string format_duration(double seconds) {
 /// actions.
 using BatchPolicy = std::function<Matrix<float>(const Matrix<float>&, const Matrix<float>&)>;
 
+/// The paths ("settings.sac.alpha") at which two JSON values differ, for messages.
+inline void json_differences(const json& a, const json& b, const std::string& path,
+                             std::vector<std::string>& out) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items())
+      json_differences(v, b.contains(k) ? b[k] : json(), path.empty() ? k : path + "." + k, out);
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) out.push_back(path.empty() ? k : path + "." + k);
+  } else if (a != b) {
+    out.push_back(path);
+  }
+}
+
 /// A policy key without what concerns evaluation alone (the goal set, its size, the number of
 /// evaluation episodes): a trained policy evaluated on other goals is the same policy.
 inline json training_part(json key) {
@@ -275,6 +288,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
     // checkpoint of another run (or a half-finished pair of files) is never resumed.
     const fs::path checkpoint = dir / "checkpoint.bin";
     const fs::path checkpoint_meta = dir / "checkpoint.json";
+    json checkpoint_key;  // the key of a checkpoint not resumed, to say how it differs
     if (fs::exists(checkpoint)) {
       json meta;
       try {
@@ -298,6 +312,8 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
         std::fprintf(stderr, "%s: %s: resuming from %s at epoch %lld\n", program.c_str(),
                      method_name(method).c_str(), checkpoint.c_str(),
                      static_cast<long long>(trainer.epoch()));
+      } else if (meta.is_object()) {
+        checkpoint_key = meta.value("key", json());
       }
     }
     const Index first_epoch = trainer.epoch();
@@ -311,9 +327,16 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
       return evaluate(env, planned, eval_config);
     };
     if (run.eval_only) {
-      if (trainer.epoch() == 0)
+      if (trainer.epoch() == 0) {
+        std::vector<std::string> differ;
+        if (!checkpoint_key.is_null())
+          json_differences(training_part(checkpoint_key), training_part(key), "", differ);
+        std::string which;
+        for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
         throw IoError(cat(checkpoint, ": no trained ", method_name(method),
-                          " policy of these settings to evaluate (train it first)"));
+                          " policy of these settings to evaluate (train it first)",
+                          which.empty() ? "" : "; the checkpoint's settings differ in ", which));
+      }
       const EvaluationResult r = evaluate_agent(agent);
       json e = evaluation_json(r, groups_key);
       e["epoch"] = trainer.epoch() - 1;
