@@ -28,17 +28,22 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_gofresh_minimal COMMAND gofresh_minimal 60 2 2)
   set_tests_properties(example_gofresh_minimal PROPERTIES
     PASS_REGULAR_EXPRESSION "room 4: final success [01]\\.[0-9]+.*overall: final success")
+  # generate_dataset refuses a directory that is not empty: start from none.
+  add_test(NAME example_generate_dataset_clean
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${_work}/umaze ${_work}/pusher ${_work}/walker)
+  set_tests_properties(example_generate_dataset_clean PROPERTIES FIXTURES_SETUP datasets_clean)
   add_test(NAME example_generate_dataset
     COMMAND generate_dataset --env umaze --episodes 20 --length 50 --seed 3 --out ${_work}/umaze)
-  set_tests_properties(example_generate_dataset PROPERTIES FIXTURES_SETUP umaze_data)
+  set_tests_properties(example_generate_dataset PROPERTIES FIXTURES_SETUP umaze_data
+    FIXTURES_REQUIRED datasets_clean)
   if(GOFRESH_HAS_MUJOCO)
     add_test(NAME example_generate_dataset_pusher
       COMMAND generate_dataset --env pusher --episodes 8 --length 50 --out ${_work}/pusher)
     set_tests_properties(example_generate_dataset_pusher PROPERTIES
-      PASS_REGULAR_EXPRESSION "8 episodes, 400 transitions")
+      FIXTURES_REQUIRED datasets_clean PASS_REGULAR_EXPRESSION "8 episodes, 400 transitions")
     add_test(NAME example_generate_dataset_walker
       COMMAND generate_dataset --env walker --episodes 4 --length 50 --out ${_work}/walker)
-    set_tests_properties(example_generate_dataset_walker PROPERTIES
+    set_tests_properties(example_generate_dataset_walker PROPERTIES FIXTURES_REQUIRED datasets_clean
       PASS_REGULAR_EXPRESSION "coverage lie_back .*coverage arabesque")
     # The OGBench layout with the walker's qpos / qvel, read back by dataset_info.
     add_test(NAME example_generate_dataset_walker_ogbench
@@ -96,14 +101,15 @@ if(GOFRESH_BUILD_TESTS)
     COMMAND umaze --preset tiny --seed 1 --out ${_work}/umaze_tiny --stop-after rnet)
   set_tests_properties(example_umaze_tiny_cached PROPERTIES FIXTURES_REQUIRED umaze_tiny
     PASS_REGULAR_EXPRESSION "reusing")
-  # The whole pipeline on the tiny preset, GO-FRESH and HER; a second run resumes from the
-  # checkpoint, and compare reads both result files.
+  # The whole pipeline on the tiny preset, GO-FRESH and HER, evaluated with and without the
+  # planner; a second run resumes from the checkpoint, and compare reads both result files.
   foreach(method gofresh her)
     add_test(NAME example_umaze_tiny_${method}
       COMMAND umaze --preset tiny --seed 3 --method ${method} --out ${_work}/umaze_pipeline)
     set_tests_properties(example_umaze_tiny_${method} PROPERTIES
       FIXTURES_SETUP umaze_${method} RESOURCE_LOCK umaze_pipeline
-      PASS_REGULAR_EXPRESSION "\\| ${method} \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
+      PASS_REGULAR_EXPRESSION
+        "\\| ${method} \\[planner=none\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+\n\\| ${method} \\[planner=graph\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
     add_test(NAME example_umaze_tiny_${method}_resumed
       COMMAND umaze --preset tiny --seed 3 --method ${method} --out ${_work}/umaze_pipeline)
     set_tests_properties(example_umaze_tiny_${method}_resumed PROPERTIES
@@ -114,7 +120,8 @@ if(GOFRESH_BUILD_TESTS)
     COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
       ${_work}/umaze_pipeline/her/results.json --picture ${_work}/umaze_pipeline/compare.svg)
   set_tests_properties(example_umaze_compare PROPERTIES FIXTURES_REQUIRED "umaze_gofresh;umaze_her"
-    PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|.*\\| her \\| 1 \\|")
+    PASS_REGULAR_EXPRESSION
+      "\\| gofresh \\[planner=none\\] \\| 1 \\|.*\\| her \\[planner=none\\] \\| 1 \\|")
   # A run with an overridden setting trains, and is a row of its own in compare, not another
   # seed: the default's row shows the setting as "-", the override's its value.
   function(gofresh_setting_row_test name setting value_pattern)
@@ -122,21 +129,20 @@ if(GOFRESH_BUILD_TESTS)
       COMMAND umaze --preset tiny --seed 3 --method gofresh ${ARGN}
         --out ${_work}/umaze_pipeline_${name})
     set_tests_properties(example_umaze_tiny_${name} PROPERTIES FIXTURES_SETUP umaze_${name}
-      PASS_REGULAR_EXPRESSION "\\| gofresh \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
+      PASS_REGULAR_EXPRESSION "\\| gofresh \\[planner=none\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
     add_test(NAME example_umaze_compare_${name}
       COMMAND umaze compare ${_work}/umaze_pipeline/gofresh/results.json
         ${_work}/umaze_pipeline_${name}/gofresh/results.json)
     set_tests_properties(example_umaze_compare_${name} PROPERTIES
       FIXTURES_REQUIRED "umaze_gofresh;umaze_${name}"
       PASS_REGULAR_EXPRESSION
-        "gofresh \\[${setting}=-\\].*gofresh \\[${setting}=${value_pattern}\\] \\| 1 \\|")
+        "gofresh \\[[^]]*${setting}=-[^]]*\\].*gofresh \\[[^]]*${setting}=${value_pattern}[^]]*\\] \\| 1 \\|")
   endfunction()
-  gofresh_setting_row_test(t4 reward_temperature "4(\\.0)?" --reward-temperature 4)
-  gofresh_setting_row_test(w10 rnet_weight "10(\\.0)?" --rnet-weight 10)
-  # Standardised observations for the policy.
-  gofresh_setting_row_test(normalized normalize_observations true --normalize-observations true)
-  # Goals as position offsets for the policy.
-  gofresh_setting_row_test(relative relative_goal_dims 2 --relative-goal-dims 2)
+  # Settings other than the preset's: the reference's reward term and raw, absolute inputs.
+  gofresh_setting_row_test(t1 reward_temperature "1(\\.0)?" --reward-temperature 1)
+  gofresh_setting_row_test(w1 rnet_weight "1(\\.0)?" --rnet-weight 1)
+  gofresh_setting_row_test(raw normalize_observations false --normalize-observations false)
+  gofresh_setting_row_test(absolute relative_goal_dims 0 --relative-goal-dims 0)
   # A trained policy evaluated on another goal set: the same checkpoint, a result file of its
   # own named after the goal file.
   add_test(NAME example_umaze_tiny_eval_goals
@@ -144,7 +150,7 @@ if(GOFRESH_BUILD_TESTS)
       --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/umaze_goals.csv)
   set_tests_properties(example_umaze_tiny_eval_goals PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
-    PASS_REGULAR_EXPRESSION "eval of epoch 2: .*wrote .*eval-none-umaze_goals.json")
+    PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-umaze_goals.json")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"
@@ -180,6 +186,81 @@ if(GOFRESH_BUILD_TESTS)
     -P ${PROJECT_SOURCE_DIR}/tests/support/swapped_artifact.cmake)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
+
+  # Files and failures: nothing silently wrong, nothing lost (README, "Files and failures").
+  add_test(NAME example_umaze_edited_goals COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:umaze>
+    -DWORK=${_work}/edited_goals -P ${PROJECT_SOURCE_DIR}/tests/support/edited_goals.cmake)
+  add_test(NAME example_umaze_eval_only_writes_nothing COMMAND ${CMAKE_COMMAND}
+    -DPROGRAM=$<TARGET_FILE:umaze> -DWORK=${_work}/eval_only_nothing
+    -P ${PROJECT_SOURCE_DIR}/tests/support/eval_only_writes_nothing.cmake)
+  add_test(NAME example_umaze_unfinished_checkpoint COMMAND sh
+    ${PROJECT_SOURCE_DIR}/tests/support/unfinished_checkpoint.sh $<TARGET_FILE:umaze>
+    ${_work}/unfinished)
+  # A dataset directory is written whole or not at all, never into another dataset.
+  gofresh_expect_error(example_generate_dataset_not_empty "umaze: the directory is not empty"
+    $<TARGET_FILE:generate_dataset> --env umaze --episodes 5 --length 20 --seed 7
+    --out ${_work}/umaze)
+  set_tests_properties(example_generate_dataset_not_empty PROPERTIES FIXTURES_REQUIRED umaze_data)
+  gofresh_expect_error(example_generate_dataset_ogbench_directory "is a directory"
+    $<TARGET_FILE:generate_dataset> --env umaze --episodes 2 --length 5 --format ogbench
+    --out ${_work})
+  # One evaluation of one policy counts once, however many files hold it.
+  add_test(NAME example_umaze_compare_once COMMAND umaze compare
+    ${_work}/umaze_pipeline/gofresh/results.json ${_work}/umaze_pipeline/gofresh/results.json)
+  set_tests_properties(example_umaze_compare_once PROPERTIES FIXTURES_REQUIRED umaze_gofresh
+    PASS_REGULAR_EXPRESSION "counted once.*\\| gofresh \\[planner=none\\] \\| 1 \\|")
+  gofresh_expect_error(example_umaze_compare_not_a_number "'/eval/final/success' is not a number"
+    $<TARGET_FILE:umaze> compare ${PROJECT_SOURCE_DIR}/tests/data/results_string_success.json)
+  # Contradictory or impossible requests are refused before any work.
+  gofresh_expect_error(example_umaze_eval_only_stop_after "--eval-only evaluates a trained policy"
+    $<TARGET_FILE:umaze> --preset tiny --eval-only --stop-after rnet --out ${_work}/contradictory)
+  gofresh_expect_error(example_umaze_empty_out "--out: the output directory is empty"
+    sh -c "exec \"$0\" --preset tiny --out ''" $<TARGET_FILE:umaze>)
+  gofresh_expect_error(example_umaze_tiny_alpha "--sac-alpha: 1e-320 is outside"
+    $<TARGET_FILE:umaze> --preset tiny --sac-alpha 1e-320 --out ${_work}/tiny_alpha)
+  gofresh_expect_error(example_umaze_diverged
+    "diverged .*Likely causes: SAC's learning rate \\(1e\\+30, --sac-lr\\)"
+    $<TARGET_FILE:umaze> --preset tiny --sac-lr 1e30 --out ${_work}/diverged)
+  foreach(size "--episodes;2000000000" "--length;2000000000" "--batch-size;1048576"
+      "--threads;300")
+    list(GET size 0 option)
+    string(REPLACE "--" "" name ${option})
+    gofresh_expect_error(example_umaze_huge_${name} "needs about [0-9.e+]+ GB of memory"
+      sh -c "ulimit -v 3000000 && exec \"$0\" \"$@\"" $<TARGET_FILE:umaze> --preset tiny
+      ${size} --out ${_work}/huge_${name})
+  endforeach()
+  gofresh_expect_error(example_generate_dataset_huge "needs about [0-9.e+]+ GB of memory"
+    sh -c "ulimit -v 3000000 && exec \"$0\" \"$@\"" $<TARGET_FILE:generate_dataset>
+    --env umaze --episodes 2000000000 --out ${_work}/huge_generate)
+  # A second run of other settings keeps the first's results.
+  gofresh_expect_error(example_umaze_tiny_other_settings
+    "results.json holds the results of other settings \\(config.sac_alpha\\).*--overwrite"
+    $<TARGET_FILE:umaze> --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
+    --sac-alpha 0.5)
+  set_tests_properties(example_umaze_tiny_other_settings PROPERTIES
+    FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
+  if(GOFRESH_HAS_MUJOCO)
+    # The walker's pose needs simulator states: an OGBench file without qpos / qvel.
+    add_test(NAME example_generate_dataset_walker_no_sim
+      COMMAND generate_dataset --env walker --episodes 3 --length 20 --format ogbench
+        --sim-states false --out ${_work}/walker_no_sim.npz)
+    set_tests_properties(example_generate_dataset_walker_no_sim PROPERTIES
+      FIXTURES_SETUP walker_no_sim)
+    gofresh_expect_error(example_walker_oracle_no_sim
+      "walker_no_sim.npz: its states have 0 simulator state entries.*--method oracle"
+      $<TARGET_FILE:walker> --preset tiny --method oracle --data ${_work}/walker_no_sim.npz
+      --out ${_work}/walker_no_sim)
+    set_tests_properties(example_walker_oracle_no_sim PROPERTIES FIXTURES_REQUIRED walker_no_sim)
+    gofresh_expect_error(example_walker_bad_goal_name
+      "walker_goal_name_latin1.csv:2: column 'name': byte 2 is not valid UTF-8"
+      $<TARGET_FILE:walker> --preset tiny
+      --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/walker_goal_name_latin1.csv
+      --out ${_work}/walker_bad_name)
+    gofresh_expect_error(example_pusher_goal_out_of_range
+      "pusher_goal_far.csv:2: column 'puck_x': 1e300 is outside \\[-0.3, 0.3\\]"
+      $<TARGET_FILE:pusher> --preset tiny
+      --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/pusher_goal_far.csv --out ${_work}/pusher_far)
+  endif()
 endif()
 
 if(GOFRESH_BUILD_TESTS)

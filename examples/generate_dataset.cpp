@@ -18,6 +18,7 @@
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/io/dataset_files.hpp>
 #include <optional>
+#include <vector>
 
 #if defined(GOFRESH_HAS_MUJOCO)
 #include <gofresh/envs/mujoco/pusher.hpp>
@@ -54,11 +55,16 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"episodes", "ogbench"}));
     app.add_option("--threads", threads, "worker threads")->check(CLI::PositiveNumber);
     app.add_flag("--compress", compress, "deflate the .npz files (like np.savez_compressed)");
+    bool sim_states = true;
+    app.add_option("--sim-states", sim_states,
+                   "write the walker's and pusher's simulator states (physics, or qpos / qvel "
+                   "for ogbench; default true)");
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
       return app.exit(e);
     }
+    if (out.empty()) throw std::invalid_argument("--out: the output path is empty");
     gofresh::set_num_threads(threads);
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] {
@@ -83,16 +89,24 @@ int main(int argc, char** argv) {
       config.length = length.value_or(1000);
       data = gofresh::envs::generate_umaze_dataset(config, progress);
     }
+    if (!sim_states && data.has_sim_states()) {
+      std::vector<gofresh::Index> begins;
+      for (gofresh::Index e = 0; e < data.num_episodes(); ++e)
+        begins.push_back(data.episode_state_begin(e));
+      begins.push_back(data.num_states());
+      data = gofresh::EpisodeDataset::from_arrays(data.observations(), data.actions(), {},
+                                                  std::move(begins));
+    }
     std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
     if (format == "ogbench") {
       // The walker's simulator states are qpos (9) then qvel (9), as OGBench stores them.
-      const gofresh::Index qpos_dim = env == "walker" ? 9 : 0;
+      const gofresh::Index qpos_dim = env == "walker" && data.has_sim_states() ? 9 : 0;
       gofresh::io::save_ogbench(data, out, {.compress = compress, .qpos_dim = qpos_dim});
     } else {
       gofresh::io::save_episode_directory(data, out, compress);
     }
 #if defined(GOFRESH_HAS_MUJOCO)
-    if (env == "walker") {
+    if (env == "walker" && data.has_sim_states()) {
       const auto& goals = gofresh::mujoco::roboyoga_goals();
       const auto counts = gofresh::mujoco::walker_goal_coverage(data, goals);
       for (std::size_t g = 0; g < goals.size(); ++g)

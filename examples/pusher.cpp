@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
             return gofresh::mujoco::generate_pusher_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
           },
+      .check_data = {},
       .oracle_distance =
           [](const gofresh::EpisodeDataset& data, gofresh::Index s, gofresh::Index g) {
             return hand_puck_distance(data.observation(s), data.observation(g));

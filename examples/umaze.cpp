@@ -41,43 +41,60 @@ using gofresh::examples::Method;
 using gofresh::examples::Preset;
 using nlohmann::json;
 
-// paper: the reference's maze settings (gofresh-reference.md section 3.3). small: the paper's
-// dataset and RNet budget (the graph needs them: with a tenth of the data and a fifth of the
-// RNet updates some seeds give edges through walls), with a reduced policy budget for 2
-// cores: 200k updates at batch 256 instead of 1M at batch 2048, and SAC's entropy weight 0.01
-// (the reference's baseline value) instead of 0.05. tiny: a smoke run.
+// The settings that measured best on the U-maze (README, "Results on the U-maze"), where they
+// depart from the reference's.
+Preset with_best_settings(Preset p) {
+  // The RNet term spread over the last units before the goal (sigmoid(logit / 4)) and weighted
+  // as the reference weights the pusher's (c w = 1): the reference's maze term pays for the
+  // heading and hardly for the last two units, which success counts.
+  p.reward_temperature = 4.0;
+  p.rnet_weight = 10.0;
+  // The reference's alpha 0.05 is too large an entropy bonus for this budget.
+  p.sac_alpha = 0.01;
+  // Standardised inputs and goals as offsets: raw positions of up to 26 units saturate the
+  // heads' first Tanh, and relative goals carry short-range skill from one place to the next.
+  p.normalize_observations = true;
+  p.relative_goal_dims = 2;
+  return p;
+}
+
+// paper: the reference's maze settings (the paper's appendix tables), reward, inputs and all.
+// small: the paper's dataset and RNet budget (the graph needs them: with a tenth of the data and a
+// fifth of the RNet updates some seeds give edges through walls), a policy budget for 2 cores
+// (200k updates at batch 256 instead of 1M at batch 2048) and the best settings. tiny: a smoke
+// run with the best settings.
 Preset preset(const std::string& name) {
   // The graph scans every state and transition (the reference subsamples 1% of each).
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
   if (name == "paper")
-    return {10000,
-            1000,
-            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            graph,
-            {.epochs = 1001, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 10},
-            1000000,
-            500};
-  if (name == "small")
     return {.episodes = 10000,
             .length = 1000,
             .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
             .graph = graph,
-            .trainer = {.epochs = 200,
+            .trainer = {.epochs = 1001,
                         .updates_per_epoch = 1000,
-                        .batch_size = 256,
-                        .eval_interval = 20},
+                        .batch_size = 2048,
+                        .eval_interval = 10},
             .buffer_capacity = 1000000,
-            .eval_episodes = 500,
-            // alpha 0.01 instead of the reference's 0.05 for GO-FRESH: within this budget it
-            // gave 0.361 against 0.305 over seeds 0-2, every room ahead (README).
-            .sac_alpha = 0.01};
-  return {100,
-          200,
-          {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
-          graph,
-          {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
-          20000,
-          50};
+            .eval_episodes = 500};
+  if (name == "small")
+    return with_best_settings(
+        {.episodes = 10000,
+         .length = 1000,
+         .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+         .graph = graph,
+         .trainer =
+             {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
+         .buffer_capacity = 1000000,
+         .eval_episodes = 500});
+  return with_best_settings(
+      {.episodes = 100,
+       .length = 200,
+       .rnet = {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
+       .graph = graph,
+       .trainer = {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
+       .buffer_capacity = 20000,
+       .eval_episodes = 50});
 }
 
 // Graph quality against the room-aware oracle distance: edges through walls, hops from the
@@ -189,6 +206,7 @@ int main(int argc, char** argv) {
             return gofresh::envs::generate_umaze_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
           },
+      .check_data = {},
       .oracle_distance =
           [](const gofresh::EpisodeDataset& data, Index s, Index g) {
             const auto a = data.observation(s), b = data.observation(g);

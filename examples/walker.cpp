@@ -72,6 +72,7 @@ gofresh::mujoco::WalkerPose pose_of(const auto& sim) {
 }
 
 json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::EpisodeDataset& data) {
+  if (data.sim_dim() < 9) return json();  // no poses to measure against (see check_data)
   constexpr double kFar = 2 * gofresh::mujoco::WalkerGoalEnv::kSuccessThreshold;
   gofresh::Matrix<double> qpos(9, graph.num_nodes());
   for (gofresh::Vertex v = 0; v < graph.num_nodes(); ++v)
@@ -106,6 +107,22 @@ int main(int argc, char** argv) {
           [](const Preset& p, std::uint64_t seed) {
             return gofresh::mujoco::generate_walker_dataset(
                 {.episodes = p.episodes, .length = p.length, .seed = seed});
+          },
+      .check_data =
+          [](const gofresh::EpisodeDataset& data, const std::string& source,
+             gofresh::examples::Method method) {
+            // The pose distance of the graph quality and of the oracle reads qpos, the first 9
+            // simulator state entries.
+            if (data.sim_dim() >= 9) return;
+            const std::string what =
+                gofresh::cat(source.empty() ? std::string("the dataset") : source,
+                             ": its states have ", data.sim_dim(),
+                             " simulator state entries; the walker's pose distance needs qpos "
+                             "(9 entries, then qvel 9: 'physics' in per-episode files, 'qpos' and "
+                             "'qvel' in an OGBench file)");
+            if (method == gofresh::examples::Method::kOracle)
+              throw gofresh::IoError(what + ", which --method oracle rewards with");
+            std::fprintf(stderr, "walker: %s; the graph quality is not measured\n", what.c_str());
           },
       .oracle_distance =
           [](const gofresh::EpisodeDataset& data, gofresh::Index s, gofresh::Index g) {

@@ -1,10 +1,12 @@
 // Shared plumbing of the example programs: error reporting and JSON output.
 #pragma once
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include <type_traits>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/core/utf8.hpp>
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <fcntl.h>
@@ -65,23 +68,9 @@ inline nlohmann::json read_json(const std::filesystem::path& path) {
 /// Checks that a path given on the command line is valid UTF-8 (results.json records it).
 /// @throws std::invalid_argument naming the option.
 inline void check_utf8(const std::string& option, const std::string& value) {
-  std::size_t i = 0;
-  auto bad = [&] {
+  if (const std::size_t at = invalid_utf8_at(value); at != std::string::npos)
     throw std::invalid_argument(
-        cat(option, ": the path is not valid UTF-8 (byte ", i, "); rename it or choose another"));
-  };
-  while (i < value.size()) {
-    const auto c = static_cast<unsigned char>(value[i]);
-    const std::size_t n = c < 0x80         ? 1
-                          : (c >> 5) == 6  ? 2
-                          : (c >> 4) == 14 ? 3
-                          : (c >> 3) == 30 ? 4
-                                           : 0;
-    if (n == 0 || i + n > value.size()) bad();
-    for (std::size_t k = 1; k < n; ++k)
-      if ((static_cast<unsigned char>(value[i + k]) >> 6) != 2) bad();
-    i += n;
-  }
+        cat(option, ": the path is not valid UTF-8 (byte ", at, "); rename it or choose another"));
 }
 
 /// A CLI11 check for a seed: decimal digits only, at most 2^64 - 1 (CLI11 alone turns "-1" and
@@ -104,7 +93,9 @@ class DirectoryLock {
 #if defined(__unix__) || defined(__APPLE__)
     const std::filesystem::path path = dir / ".lock";
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw IoError(cat(path.string(), ": cannot open the lock file"));
+    if (fd_ < 0)
+      throw IoError(cat(path.string(), ": cannot open the lock file (", std::strerror(errno),
+                        "); choose a writable --out"));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
       fd_ = -1;
@@ -126,6 +117,98 @@ class DirectoryLock {
  private:
   int fd_ = -1;
 };
+
+/// Locks on the files a directory shares between runs (the RNet and graph stages' artifacts).
+/// DIR/.stages.lock is held shared by every run that uses the files, for its whole life, and
+/// exclusively by a run while it replaces them; DIR/.stages-writer.lock is held by one run at a
+/// time while it checks and builds its stages, so a second run of the same inputs waits and
+/// then reuses what the first wrote. A run that would replace files that another run is using
+/// is refused.
+class StageLock {
+ public:
+  /// Takes the writer's lock, waiting (with a message) while another run checks or builds.
+  /// @throws IoError naming a lock file that cannot be opened.
+  StageLock(const std::filesystem::path& dir, std::string program)
+      : dir_(dir), program_(std::move(program)) {
+#if defined(__unix__) || defined(__APPLE__)
+    use_ = open_lock(dir / ".stages.lock");
+    writer_ = open_lock(dir / ".stages-writer.lock");
+    if (::flock(writer_, LOCK_EX | LOCK_NB) != 0) {
+      std::fprintf(stderr, "%s: waiting for another run building the RNet and graph in %s\n",
+                   program_.c_str(), dir_.c_str());
+      while (::flock(writer_, LOCK_EX) != 0)
+        if (errno != EINTR) fail(".stages-writer.lock");
+    }
+#endif
+  }
+  ~StageLock() {
+#if defined(__unix__) || defined(__APPLE__)
+    for (int fd : {writer_, use_})
+      if (fd >= 0) ::close(fd);
+#endif
+  }
+  StageLock(const StageLock&) = delete;
+  StageLock& operator=(const StageLock&) = delete;
+
+  /// Before replacing the shared files: takes them over from the runs that use them.
+  /// @pre the writer's lock is held (before done_writing()).
+  /// @throws IoError when another run is using them.
+  void will_write() {
+#if defined(__unix__) || defined(__APPLE__)
+    if (exclusive_) return;
+    if (::flock(use_, LOCK_EX | LOCK_NB) != 0)
+      throw IoError(cat(dir_.string(),
+                        ": another run is using the RNet and graph files here, made from other "
+                        "inputs; wait for it to finish or choose another --out"));
+    exclusive_ = true;
+#endif
+  }
+
+  /// After the stages: the files are used (shared) until the run ends, and other runs may
+  /// check and build.
+  void done_writing() {
+#if defined(__unix__) || defined(__APPLE__)
+    if (writer_ < 0) return;
+    // Nobody else holds the use lock exclusively: that needs the writer's lock, which is ours.
+    while (::flock(use_, LOCK_SH) != 0)
+      if (errno != EINTR) fail(".stages.lock");
+    ::close(writer_);
+    writer_ = -1;
+#endif
+  }
+
+ private:
+#if defined(__unix__) || defined(__APPLE__)
+  int open_lock(const std::filesystem::path& path) const {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw IoError(cat(path.string(), ": cannot open the lock file (", std::strerror(errno),
+                        "); choose a writable --out"));
+    return fd;
+  }
+  [[noreturn]] void fail(const char* name) const {
+    throw IoError(cat((dir_ / name).string(), ": ", std::strerror(errno)));
+  }
+#endif
+
+  std::filesystem::path dir_;
+  std::string program_;
+  int use_ = -1;
+  int writer_ = -1;
+  bool exclusive_ = false;
+};
+
+/// A digest of a file's bytes (CRC-32 in two halves, as hex), to key results by what a file
+/// holds rather than by its path.
+/// @throws IoError naming the file when it cannot be read.
+inline std::string file_digest(const std::filesystem::path& path) {
+  const std::string bytes = read_file(path);
+  const std::uint32_t a = crc32(bytes);
+  const std::uint32_t b = crc32(bytes, a ^ 0x9e3779b9U);
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%08x%08x", a, b);
+  return digest;
+}
 
 /// Writes JSON to a file atomically (temporary name, then rename).
 inline void write_json(const std::filesystem::path& path, const nlohmann::json& j) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -21,32 +22,58 @@ struct MethodSummary {
   std::vector<std::uint64_t> seeds;
   std::map<std::string, double> success;  // group -> mean final success
   std::map<std::string, double> success_min, success_max;
+  std::map<std::string, double> success_std;  // standard deviation over seeds (n - 1)
   double anytime = 0;
 };
 
-/// The settings of a run that tell it apart from others: its configuration but for the seed,
-/// the thread count and the method, and the evaluation's planner.
-inline std::map<std::string, std::string> run_settings(const nlohmann::json& j) {
+/// The settings of one evaluation of a run that tell it apart from others: the run's
+/// configuration but for the seed, the thread count and the method, and the evaluation's
+/// planner.
+inline std::map<std::string, std::string> run_settings(const nlohmann::json& j,
+                                                       const nlohmann::json& eval) {
   std::map<std::string, std::string> s;
-  if (j.contains("config"))
+  if (j.contains("config") && j["config"].is_object())
     for (const auto& [k, v] : j["config"].items())
       if (k != "seed" && k != "threads" && k != "method") s[k] = v.dump();
-  const auto& eval = j.at("eval");
-  s["planner"] = eval.contains("planner") ? eval.at("planner").get<std::string>() : "none";
+  s["planner"] = eval.contains("planner") && eval["planner"].is_string()
+                     ? eval["planner"].get<std::string>()
+                     : "none";
   return s;
 }
+
+namespace detail {
+
+/// A number of a results file at `path` (a JSON pointer).
+/// @throws IoError naming the file and the entry when it is missing or not a number.
+inline double number_at(const nlohmann::json& j, const std::string& path, const std::string& file) {
+  const nlohmann::json::json_pointer pointer(path);
+  if (!j.contains(pointer) || !j.at(pointer).is_number())
+    throw IoError(cat(file, ": '", path, "' is ",
+                      j.contains(pointer) ? cat("not a number (", j.at(pointer).type_name(), ")")
+                                          : std::string("missing"),
+                      "; is it a results file of this program?"));
+  return j.at(pointer).get<double>();
+}
+
+}  // namespace detail
 
 /// Reads results.json files and averages them per method and setting, in the order they first
 /// appear: runs are seeds of one row when everything but their seed matches; settings that
 /// differ between the files (a planner, the graph's rule, the dataset size...) name the rows.
-/// @throws IoError naming a file without evaluation results.
+/// A file's evaluation with the planner ("eval_planned") is a row of its own. One evaluation of
+/// one trained policy counts once, however many files hold it (a results.json and an
+/// --eval-only file of the same goals, or a file given twice), with a note on stderr.
+/// @throws IoError naming a file without evaluation results or with an entry that is not a
+/// number.
 inline std::vector<MethodSummary> summarize_results(const std::vector<std::string>& files,
                                                     const std::string& groups_key) {
-  std::vector<MethodSummary> out;
-  std::map<std::string, std::size_t> index;
-  std::map<std::string, std::map<std::string, std::vector<double>>> values;
-  std::map<std::string, std::vector<double>> anytime;
+  struct Evaluation {
+    const nlohmann::json* run;
+    nlohmann::json eval;
+    std::string file;
+  };
   std::vector<nlohmann::json> runs;
+  runs.reserve(files.size());
   for (const auto& file : files) {
     nlohmann::json j;
     try {
@@ -54,20 +81,65 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
     } catch (const nlohmann::json::exception& e) {
       throw IoError(cat(file, ": not a results file (", e.what(), ")"));
     }
-    if (!j.contains("eval") || !j.contains("policy"))
+    if (!j.is_object() || !j.contains("eval") || !j.contains("policy") || !j["eval"].is_object() ||
+        !j["policy"].is_object())
       throw IoError(cat(file, ": no 'eval' results (was the policy stage run?)"));
-    runs.push_back(j);
+    if (!j["policy"].contains("method") || !j["policy"]["method"].is_string())
+      throw IoError(cat(file, ": 'policy.method' is missing or not a string"));
+    if (!j.contains("config") || !j["config"].is_object() || !j["config"].contains("seed") ||
+        !j["config"]["seed"].is_number_unsigned())
+      throw IoError(cat(file, ": 'config.seed' is missing or not a non-negative integer"));
+    runs.push_back(std::move(j));
   }
+  std::vector<Evaluation> evals;
+  std::map<std::string, std::string> seen;  // identity -> the file that had it first
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& j = runs[i];
+    std::vector<nlohmann::json> of_run = {j["eval"]};
+    if (j.contains("eval_planned") && j["eval_planned"].is_object())
+      of_run.push_back(j["eval_planned"]);
+    std::error_code ec;
+    const auto canonical = std::filesystem::weakly_canonical(files[i], ec);
+    for (const auto& e : of_run) {
+      // The same policy (its id, or the file itself for results without one), evaluated with
+      // the same planner on the same goals.
+      const auto& policy = j["policy"];
+      const std::string who = policy.contains("id") && policy["id"].is_string()
+                                  ? policy["id"].get<std::string>()
+                                  : (ec ? files[i] : canonical.string());
+      nlohmann::json identity = {{"policy", who},
+                                 {"settings", run_settings(j, e)},
+                                 {"seed", j["config"]["seed"]},
+                                 {"episodes", e.value("episodes", nlohmann::json())},
+                                 {"epoch", e.value("epoch", nlohmann::json())}};
+      const std::string id = identity.dump();
+      if (const auto it = seen.find(id); it != seen.end()) {
+        std::fprintf(stderr,
+                     "compare: %s holds the same evaluation of the same policy as %s; counted "
+                     "once\n",
+                     files[i].c_str(), it->second.c_str());
+        continue;
+      }
+      seen[id] = files[i];
+      evals.push_back({&j, e, files[i]});
+    }
+  }
+
+  std::vector<MethodSummary> out;
+  std::map<std::string, std::size_t> index;
+  std::map<std::string, std::map<std::string, std::vector<double>>> values;
+  std::map<std::string, std::vector<double>> anytime;
   std::map<std::string, std::map<std::string, bool>> values_of;  // setting -> distinct values
-  for (const auto& j : runs)
-    for (const auto& [k, v] : run_settings(j)) values_of[k][v] = true;
-  for (const auto& j : runs) {
-    const auto settings = run_settings(j);
-    std::string label = j.at("policy").at("method").get<std::string>();
+  for (const auto& ev : evals)
+    for (const auto& [k, v] : run_settings(*ev.run, ev.eval)) values_of[k][v] = true;
+  for (const auto& ev : evals) {
+    const auto& j = *ev.run;
+    const auto settings = run_settings(j, ev.eval);
+    std::string label = j["policy"]["method"].get<std::string>();
     std::string differs;
     for (const auto& [k, vs] : values_of) {
-      const bool everywhere = std::all_of(runs.begin(), runs.end(), [&](const nlohmann::json& r) {
-        return run_settings(r).contains(k);
+      const bool everywhere = std::all_of(evals.begin(), evals.end(), [&](const Evaluation& r) {
+        return run_settings(*r.run, r.eval).contains(k);
       });
       if (vs.size() < 2 && everywhere) continue;
       const auto it = settings.find(k);
@@ -79,19 +151,27 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
     const std::string& method = label;
     if (!index.contains(method)) {
       index[method] = out.size();
-      out.push_back({method, {}, {}, {}, {}, 0});
+      out.push_back({method, {}, {}, {}, {}, {}, 0});
     }
+    const nlohmann::json wrapped = {{"eval", ev.eval}};
     out[index[method]].seeds.push_back(j["config"]["seed"].get<std::uint64_t>());
-    values[method]["all"].push_back(j["eval"]["final"]["success"].get<double>());
-    anytime[method].push_back(j["eval"]["anytime"]["success"].get<double>());
-    for (const auto& [group, v] : j["eval"][groups_key].items())
-      values[method][group].push_back(v["final"]["success"].get<double>());
+    values[method]["all"].push_back(detail::number_at(wrapped, "/eval/final/success", ev.file));
+    anytime[method].push_back(detail::number_at(wrapped, "/eval/anytime/success", ev.file));
+    if (ev.eval.contains(groups_key) && ev.eval[groups_key].is_object())
+      for (const auto& [group, v] : ev.eval[groups_key].items())
+        values[method][group].push_back(detail::number_at(
+            wrapped, cat("/eval/", groups_key, "/", group, "/final/success"), ev.file));
   }
   for (auto& m : out) {
     for (const auto& [group, v] : values[m.method]) {
       double sum = 0;
       for (double x : v) sum += x;
-      m.success[group] = sum / static_cast<double>(v.size());
+      const double mean = sum / static_cast<double>(v.size());
+      double squares = 0;
+      for (double x : v) squares += (x - mean) * (x - mean);
+      m.success[group] = mean;
+      m.success_std[group] =
+          v.size() > 1 ? std::sqrt(squares / static_cast<double>(v.size() - 1)) : 0.0;
       m.success_min[group] = *std::min_element(v.begin(), v.end());
       m.success_max[group] = *std::max_element(v.begin(), v.end());
     }
@@ -112,7 +192,8 @@ inline std::vector<std::string> display_groups(const std::vector<MethodSummary>&
   return groups;
 }
 
-/// A Markdown table: one row per method, final success per group and overall, anytime.
+/// A Markdown table: one row per method, final success per group and overall (mean ± standard
+/// deviation over seeds), anytime.
 inline std::string results_table(const std::vector<MethodSummary>& ms, const std::string& label) {
   const auto groups = display_groups(ms);
   std::string s = "| method | seeds |";
@@ -125,8 +206,13 @@ inline std::string results_table(const std::vector<MethodSummary>& ms, const std
   for (const auto& m : ms) {
     s += cat("| ", m.method, " | ", m.seeds.size(), " |");
     for (const auto& g : groups) {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, " %.3f |", m.success.contains(g) ? m.success.at(g) : 0.0);
+      char buf[48];
+      if (!m.success.contains(g))
+        std::snprintf(buf, sizeof buf, " - |");
+      else if (m.seeds.size() > 1)
+        std::snprintf(buf, sizeof buf, " %.3f ± %.3f |", m.success.at(g), m.success_std.at(g));
+      else
+        std::snprintf(buf, sizeof buf, " %.3f |", m.success.at(g));
       s += buf;
     }
     char buf[32];

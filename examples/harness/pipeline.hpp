@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <functional>
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/parallel.hpp>
@@ -21,6 +22,7 @@
 #include <gofresh/reachability/pair_sampler.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <type_traits>
@@ -40,15 +42,36 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 /// Whether the artifact at `path` was written for `key` (its label); a damaged or foreign
-/// file is reported and treated as missing.
+/// file is reported and treated as missing. With `read_only` (an evaluation, which never
+/// writes a training artifact) a missing or other artifact is an error instead, naming the
+/// settings it differs in.
 inline bool made_for(const std::string& program, const fs::path& path, const json& key,
-                     const std::function<std::string(const fs::path&)>& label) {
-  if (!fs::exists(path)) return false;
+                     const std::function<std::string(const fs::path&)>& label,
+                     bool read_only = false) {
+  auto refuse = [&](const std::string& why) {
+    throw IoError(cat(path.string(), ": ", why,
+                      "; --eval-only evaluates a trained run, so give the settings (seed, data, "
+                      "budgets) it was trained with"));
+  };
+  if (!fs::exists(path)) {
+    if (read_only) refuse("missing");
+    return false;
+  }
   try {
-    if (label(path) == key.dump()) return true;
+    const std::string recorded = label(path);
+    if (recorded == key.dump()) return true;
+    if (read_only) {
+      std::vector<std::string> differ;
+      json_differences(json::parse(recorded, nullptr, false), key, "", differ);
+      std::string which;
+      for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
+      refuse(cat("made from other inputs", which.empty() ? "" : " (they differ in ", which,
+                 which.empty() ? "" : ")"));
+    }
     std::fprintf(stderr, "%s: %s was made from other inputs; making it again\n", program.c_str(),
                  path.c_str());
   } catch (const IoError& e) {
+    if (read_only) throw;
     std::fprintf(stderr, "%s: %s; making it again\n", program.c_str(), e.what());
   }
   return false;
@@ -67,7 +90,7 @@ inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
                                 const EpisodeDataset& data, const json& data_key,
                                 std::uint64_t seed, const RNetConfig& model,
                                 const PairSamplerConfig& sampler_config, RNetTrainerConfig trainer,
-                                const std::string& suffix, json& results) {
+                                const std::string& suffix, StageLock* lock, json& results) {
   const auto start = std::chrono::steady_clock::now();
   trainer.seed = seed;
   RNetStage stage;
@@ -78,13 +101,14 @@ inline RNetStage run_rnet_stage(const std::string& program, const fs::path& out,
   const fs::path path = out / ("rnet" + suffix + ".bin");
   const fs::path meta = out / ("rnet" + suffix + ".json");
   json info;
-  if (made_for(program, path, stage.key, rnet_label)) {
+  if (made_for(program, path, stage.key, rnet_label, lock == nullptr)) {
     stage.rnet = load_rnet<float>(path);
     if (fs::exists(meta)) info = read_json(meta);
     if (info.value("key", json()) != stage.key) info = json::object();
     info["cached"] = true;
     std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
   } else {
+    lock->will_write();
     Rng rng(seed);
     stage.rnet = SiameseRNet<float>(model, rng);
     const PairSampler sampler(data, sampler_config);
@@ -133,34 +157,48 @@ inline void print_graph_quality(const std::string& program, const json& q,
                q["far_distance"].get<double>(), extra.c_str());
 }
 
+/// The graph memory of a run, and whether this run built it (rather than reloading it).
+struct GraphStage {
+  ReachabilityGraph graph;
+  bool built = false;
+};
+
 /// Builds the graph memory, or reloads DIR/graph<suffix>.bin when it was made from the same
-/// inputs (its label); exports DIR/graph<suffix>.npz. Writes results["graph"] (sizes, stage
-/// timings and, with `quality`, how well it follows the environment).
-inline ReachabilityGraph run_graph_stage(
+/// inputs (its label); a built graph is also exported as DIR/graph<suffix>.npz. Without a
+/// `lock` (an evaluation) nothing is written and a missing graph is an error. Writes
+/// results["graph"] (sizes, stage timings and, with `quality`, how well it follows the
+/// environment).
+inline GraphStage run_graph_stage(
     const std::string& program, const fs::path& out, const FoldedRNet<float>& folded,
     const EpisodeDataset& data, GraphBuilderConfig config, const json& rnet_key, std::uint64_t seed,
     const std::string& suffix,
     const std::function<json(const ReachabilityGraph&, const EpisodeDataset&)>& quality,
-    json& results) {
+    StageLock* lock, json& results) {
   const auto start = std::chrono::steady_clock::now();
   config.seed = seed;
   const json key = {{"rnet", rnet_key}, {"builder", config_json(config)}};
   const fs::path path = out / ("graph" + suffix + ".bin");
   const fs::path meta = out / ("graph" + suffix + ".json");
-  ReachabilityGraph graph;
-  bool cached = false;
-  if (made_for(program, path, key, graph_label)) {
+  GraphStage stage;
+  ReachabilityGraph& graph = stage.graph;
+  const fs::path npz = out / ("graph" + suffix + ".npz");
+  if (made_for(program, path, key, graph_label, lock == nullptr)) {
     graph = load_graph(path);
-    cached = true;
     std::fprintf(stderr, "%s: reusing %s\n", program.c_str(), path.c_str());
   } else {
+    lock->will_write();
     graph = build_graph(folded, data, config, [&](const std::string& line) {
       std::fprintf(stderr, "%s: graph: %s\n", program.c_str(), line.c_str());
     });
     save_graph(path, graph, key.dump());
     write_json(meta, {{"key", key}});
+    stage.built = true;
   }
-  export_graph_npz(out / ("graph" + suffix + ".npz"), graph);
+  if (lock != nullptr && (stage.built || !fs::exists(npz))) {
+    lock->will_write();
+    export_graph_npz(npz, graph);
+  }
+  const bool cached = !stage.built;
   const auto& st = graph.stats;
   results["graph"] = {{"num_nodes", graph.num_nodes()},
                       {"num_edges", graph.graph.num_edges()},
@@ -186,7 +224,7 @@ inline ReachabilityGraph run_graph_stage(
                graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
                seconds_since(start));
   if (quality) results["graph"]["quality"] = quality(graph, data);
-  return graph;
+  return stage;
 }
 
 /// Budgets of one environment's pipeline.
@@ -276,14 +314,33 @@ struct PipelineOptions {
   int threads = num_threads();
   std::string out;
   std::string stop_after = "policy";
-  std::string planner = "none";
+  std::string planner = "both";
   Index planner_lookahead = 1;
   double planner_reach_logit = 0.0;
+  Index planner_patience = 0;
   bool eval_only = false;
+  bool eval_trace = false;
+  bool overwrite = false;
   CLI::App* compare = nullptr;
   std::vector<std::string> compare_files;
   std::string picture;
 };
+
+/// A CLI11 check for a setting the float networks read: a positive number that a float holds
+/// as a normal number (a smaller one would be read as 0, a larger one as infinity).
+inline std::string positive_float(const std::string& v) {
+  double value = 0;
+  const char* end = v.data() + v.size();
+  const auto [stop, ec] = std::from_chars(v.data(), end, value);
+  if (v.empty() || stop != end || (ec != std::errc() && ec != std::errc::result_out_of_range))
+    return cat("'", v, "' is not a number");
+  constexpr double low = std::numeric_limits<float>::min(),
+                   high = std::numeric_limits<float>::max();
+  if (ec == std::errc::result_out_of_range || !(value >= low && value <= high))
+    return cat(v, " is outside (0, 3.4e38]: it must be a positive number that a float holds (",
+               "at least ", low, ")");
+  return {};
+}
 
 /// Adds the pipeline's options and its `compare` subcommand to `app`.
 inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::string& goals_help) {
@@ -303,9 +360,9 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--batch-size", o.batch_size, "override the preset's SAC batch size")
       ->check(CLI::Range(Index{2}, Index{1} << 20));
   app.add_option("--sac-lr", o.sac_lr, "override SAC's learning rate (critic and policy)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_float);
   app.add_option("--sac-alpha", o.sac_alpha, "override SAC's entropy weight alpha")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_float);
   app.add_option("--normalize-observations", o.normalize_observations,
                  "policy networks read observations standardised by the dataset's mean and "
                  "standard deviation (default false: raw, as the reference)");
@@ -316,11 +373,11 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--reward-temperature", o.reward_temperature,
                  "override the temperature T of GO-FRESH's RNet reward sigmoid(logit / T) "
                  "(the reference's is 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_float);
   app.add_option("--rnet-weight", o.rnet_weight,
                  "override the weight w of GO-FRESH's RNet reward term "
                  "w (sigmoid(logit / T) - 1) (the reference's is 1, 100 for the pusher)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_float);
   app.add_option("--nearest-candidates", o.nearest_candidates,
                  cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
                      kDefaultNearestCandidates, "; 0: all nodes, the paper's rule)"))
@@ -333,9 +390,10 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--threads", o.threads, "worker threads")->check(CLI::PositiveNumber);
   app.add_option("--out", o.out, "output directory");
   app.add_option("--planner", o.planner,
-                 "evaluation: condition the policy on the goal itself (none) or on waypoints of "
-                 "the graph memory (graph)")
-      ->check(CLI::IsMember({"none", "graph"}));
+                 "evaluation: condition the policy on the goal itself (none), on waypoints of "
+                 "the graph memory (graph), or both: the goal itself, and the final evaluation "
+                 "also with waypoints (default both)")
+      ->check(CLI::IsMember({"none", "graph", "both"}));
   app.add_option("--planner-lookahead", o.planner_lookahead,
                  "evaluation with --planner graph: hops along the path to the waypoint (default "
                  "1, the next node)")
@@ -343,10 +401,20 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
   app.add_option("--planner-reach-logit", o.planner_reach_logit,
                  "evaluation with --planner graph: a waypoint is reached when the RNet's logit "
                  "from the state to it exceeds this (default 0, sigmoid 0.5)");
+  app.add_option("--planner-patience", o.planner_patience,
+                 "evaluation with the planner: steps a waypoint is held before it is passed for "
+                 "the next one when it is not reached (default 0: until reached)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--eval-only", o.eval_only,
                "evaluate the method's trained policy (its checkpoint) without training, on "
                "the run's goals or those of --eval-goals; writes "
                "OUT/<method>/eval-<planner>[-<goal file's stem>].json");
+  app.add_flag("--eval-trace", o.eval_trace,
+               "with --eval-only: write every episode's observations and waypoints to "
+               "OUT/<method>/trace-<planner>.jsonl");
+  app.add_flag("--overwrite", o.overwrite,
+               "replace the results of other settings in OUT/<method> (by default they are "
+               "kept and the run is refused)");
   app.add_option("--stop-after", o.stop_after, "last stage to run")
       ->check(CLI::IsMember({"rnet", "graph", "policy"}));
   o.compare = app.add_subcommand("compare", "tabulate and draw result files of several runs");
@@ -368,6 +436,9 @@ struct EnvironmentSpec {
   MethodHyperParameters hyper;
   /// Generates the preset's dataset.
   std::function<EpisodeDataset(const Preset&, std::uint64_t seed)> generate;
+  /// Optional: checks a dataset (its file or directory, "" when generated) before any stage
+  /// runs, for what this environment's graph quality, oracle or pictures read of it.
+  std::function<void(const EpisodeDataset&, const std::string& source, Method)> check_data;
   /// Optional: the ground-truth distance between two dataset states (--method oracle).
   std::function<double(const EpisodeDataset&, Index s, Index g)> oracle_distance;
   /// Optional: how well the graph follows the environment (results.json graph.quality; it
@@ -397,11 +468,61 @@ int run_compare(const EnvironmentSpec<E>& spec, const PipelineOptions& o) {
   return 0;
 }
 
+/// The name of an evaluation-only result file: eval-<planner>[-<goal file's stem>].json, the
+/// planner "none-and-graph..." when both ways are evaluated.
+inline std::string eval_only_file_name(const PipelineOptions& o) {
+  const std::string planned =
+      planner_label(o.planner_lookahead, o.planner_reach_logit, o.planner_patience);
+  const std::string label = o.planner == "none"    ? planner_label(0)
+                            : o.planner == "graph" ? planned
+                                                   : "none-and-" + planned;
+  return "eval-" + label + goals_label(o.eval_goals) + ".json";
+}
+
+/// Refuses to replace a result file of another trained policy or other settings: the earlier
+/// result is kept unless the run was asked to --overwrite.
+/// @throws std::invalid_argument naming the file and what differs.
+inline void check_replacement(const fs::path& path, const json& config, const std::string& id,
+                              bool overwrite) {
+  if (overwrite || !fs::exists(path)) return;
+  json previous;
+  try {
+    previous = read_json(path);
+  } catch (const IoError&) {
+    return;  // not a result: nothing to keep
+  }
+  if (!previous.is_object()) return;
+  json before = previous.value("config", json());
+  json now = config;
+  for (json* c : {&before, &now})
+    if (c->is_object()) c->erase("threads");
+  const json* policy = previous.contains("policy") ? &previous["policy"] : nullptr;
+  const bool same_policy =
+      policy == nullptr || !policy->is_object() || !policy->contains("id") ||
+      ((*policy)["id"].is_string() && (*policy)["id"].get<std::string>() == id);
+  if (before == now && same_policy) return;
+  std::vector<std::string> differ;
+  json_differences(before, now, "config", differ);
+  if (differ.empty()) differ.push_back("the trained policy (policy.id)");
+  std::string which;
+  for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
+  throw std::invalid_argument(cat(path.string(), " holds the results of other settings (", which,
+                                  "); choose another --out, or add --overwrite to replace them"));
+}
+
 /// The whole pipeline: dataset, RNet, graph (for the methods that use them), offline SAC and
 /// evaluation in `env`. Results go to OUT/<method>/results.json (OUT/results.json when it
-/// stops before the policy); the table of the run is printed at the end.
+/// stops before the policy; OUT/<method>/eval-....json for --eval-only, which writes nothing
+/// else); the table of the run is printed at the end.
+/// @throws std::invalid_argument for contradictory options, IoError for files at fault.
 template <GoalEnvironment E>
 int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const E& env) {
+  if (o.eval_only && o.stop_after != "policy")
+    throw std::invalid_argument(cat("--eval-only evaluates a trained policy, --stop-after ",
+                                    o.stop_after, " stops before it: give one of the two"));
+  if (o.out.empty()) throw std::invalid_argument("--out: the output directory is empty");
+  if (o.eval_trace && !o.eval_only)
+    throw std::invalid_argument("--eval-trace traces an evaluation: give it with --eval-only");
   set_num_threads(o.threads);
   const Method method = parse_method(o.method);
   Preset p = spec.preset(o.preset);
@@ -426,8 +547,11 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   check_utf8("--data", o.data_dir);
   check_utf8("--eval-goals", o.eval_goals);
   const fs::path out = o.out;
-  fs::create_directories(out);
-  remove_stale_temporaries(out);
+  const fs::path method_dir = out / o.method;
+  const bool policy_stage = o.stop_after == "policy";
+  // An evaluation writes its result file alone; a training run its directories.
+  fs::create_directories(policy_stage ? method_dir : out);
+  if (!o.eval_only) remove_stale_temporaries(out);
   json results;
   results["config"] = {{"preset", o.preset}, {"method", o.method},
                        {"seed", o.seed},     {"threads", o.threads},
@@ -453,24 +577,21 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     policy_overrides["normalize_observations"] = *o.normalize_observations;
   if (o.relative_goal_dims) policy_overrides["relative_goal_dims"] = *o.relative_goal_dims;
   results["config"].update(policy_overrides);
-  const fs::path method_dir = out / o.method;
-  const fs::path results_path =
-      o.stop_after != "policy" ? out / "results.json"
-      : o.eval_only            ? method_dir / ("eval-" +
-                                    planner_label(o.planner == "graph" ? o.planner_lookahead : 0,
-                                                  o.planner_reach_logit) +
-                                    goals_label(o.eval_goals) + ".json")
-                               : method_dir / "results.json";
-  const bool plan = o.planner == "graph";
-  // One run at a time writes a directory of results (the shared RNet and graph files are
-  // written atomically and carry their keys, so runs of other methods may share OUT).
-  const fs::path lock_dir = o.stop_after == "policy" ? method_dir : out;
-  fs::create_directories(lock_dir);
-  remove_stale_temporaries(lock_dir);
+  const fs::path results_path = !policy_stage ? out / "results.json"
+                                : o.eval_only ? method_dir / eval_only_file_name(o)
+                                              : method_dir / "results.json";
+  const bool plan = o.planner != "none";
+  // One run at a time writes a directory of results; the RNet and graph files it shares with
+  // runs of other methods are locked apart (StageLock).
+  const fs::path lock_dir = policy_stage ? method_dir : out;
   const DirectoryLock lock(lock_dir);
+  if (!o.eval_only) remove_stale_temporaries(lock_dir);
+  std::optional<StageLock> stage_lock;
+  if (!o.eval_only) stage_lock.emplace(out, spec.program);
+  StageLock* const stages = stage_lock ? &*stage_lock : nullptr;
   auto finish = [&] {
-    fs::create_directories(results_path.parent_path());
-    if (fs::exists(results_path)) {
+    if (stage_lock) stage_lock->done_writing();
+    if (!policy_stage && fs::exists(results_path)) {
       json previous;
       try {
         previous = read_json(results_path);
@@ -482,7 +603,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     }
     write_json(results_path, results);
     std::fprintf(stderr, "%s: wrote %s\n", spec.program.c_str(), results_path.c_str());
-    if (o.stop_after == "policy") {
+    if (policy_stage) {
       std::printf("%s", results_table(summarize_results({results_path.string()}, spec.groups_key),
                                       spec.group_label)
                             .c_str());
@@ -499,6 +620,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
     throw IoError(cat(o.data_dir, ": observations have ", data.obs_dim(),
                       " dimensions and actions ", data.act_dim(), ", the environment has ",
                       env.obs_dim(), " and ", env.act_dim()));
+  if (spec.check_data) spec.check_data(data, o.data_dir, method);
   if (const double largest =
           data.empty() ? 0.0 : static_cast<double>(data.observations().cwiseAbs().maxCoeff());
       largest > 1e6)
@@ -521,7 +643,16 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   json policy_key = {{"config", run_config},
                      {"settings", settings_json(settings)},
                      {"eval_goals_count", env.num_goals()}};
+  // The goals by their content: a goal file edited in place is another evaluation.
+  if (!o.eval_goals.empty()) policy_key["eval_goals_digest"] = file_digest(o.eval_goals);
   if (!o.data_dir.empty()) policy_key["data_content"] = cat(std::hex, data.content_digest());
+  // Before training (an evaluation writes nothing but its file, and checks it after the
+  // stages, so that a wrong seed or setting is named by the stage it changes).
+  auto check_results_file = [&] {
+    if (policy_stage)
+      check_replacement(results_path, results["config"], policy_id(policy_key), o.overwrite);
+  };
+  if (!o.eval_only) check_results_file();
   PolicyRun run{.dir = method_dir,
                 .method = method,
                 .settings = settings,
@@ -529,9 +660,12 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
                 .key = policy_key,
                 .seed = o.seed,
                 .eval_only = o.eval_only,
+                .plan_both = o.planner == "both",
+                .trace = o.eval_only && o.eval_trace,
                 .with_policy = {}};
   if (!uses_rnet(method) && !plan) {
-    if (o.stop_after == "policy")
+    if (o.eval_only) check_results_file();
+    if (policy_stage)
       results.update(run_policy_stage<E, FoldedRNet<float>>(spec.program, run, data, env, nullptr,
                                                             nullptr, nullptr, nullptr));
     return finish();
@@ -552,25 +686,33 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   }
   const auto stage = run_rnet_stage(spec.program, out, data, data_key, o.seed, spec.rnet,
                                     {.tau_reach = spec.tau_reach, .directed = directed}, p.rnet,
-                                    directed ? "" : "-undirected", results);
+                                    directed ? "" : "-undirected", stages, results);
   if (o.stop_after == "rnet") return finish();
 
   // Stage 3: the graph memory.
   const FoldedRNet<float> folded = stage.rnet.fold();
   p.graph.directed = directed;
-  const ReachabilityGraph graph =
+  const GraphStage graph_stage =
       run_graph_stage(spec.program, out, folded, data, p.graph, stage.key, o.seed,
-                      directed ? "" : "-undirected", spec.graph_quality, results);
-  if (directed && spec.pictures) spec.pictures(out, graph, folded, results);
+                      directed ? "" : "-undirected", spec.graph_quality, stages, results);
+  const ReachabilityGraph& graph = graph_stage.graph;
+  if (directed && spec.pictures && stages != nullptr &&
+      (graph_stage.built || !fs::exists(out / "graph.svg"))) {
+    stages->will_write();
+    spec.pictures(out, graph, folded, results);
+  }
+  if (stage_lock) stage_lock->done_writing();
   if (o.stop_after == "graph") return finish();
 
   // Stage 4: offline SAC on relabeled data, then evaluation.
+  if (o.eval_only) check_results_file();
   const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
   const GraphPlanner<FoldedRNet<float>> planner(graph, folded,
                                                 {.nearest_candidates = p.graph.nearest_candidates,
                                                  .reach_logit = o.planner_reach_logit,
-                                                 .lookahead = o.planner_lookahead});
-  if (plan && spec.planner_pictures)
+                                                 .lookahead = o.planner_lookahead,
+                                                 .patience = o.planner_patience});
+  if (plan && spec.planner_pictures && !o.eval_only)
     run.with_policy = [&](const BatchPolicy& policy) {
       spec.planner_pictures(method_dir, planner, policy, results);
     };

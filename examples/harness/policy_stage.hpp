@@ -9,10 +9,12 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include <gofresh/core/archive.hpp>
+#include <gofresh/core/memory.hpp>
 #include <gofresh/data/observation_normalizer.hpp>
 #include <gofresh/graph/planner.hpp>
 #include <gofresh/graph/reachability_graph.hpp>
@@ -35,11 +37,17 @@ using nlohmann::json;
 /// The evaluation's planner as results name it: "none" (lookahead 0: no planner), "graph"
 /// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops; "-R<logit>" follows
 /// when waypoints count as reached at another logit than 0.
-inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
+inline std::string planner_label(Index lookahead, double reach_logit = 0.0, Index patience = 0) {
   if (lookahead <= 0) return "none";
   std::string label = lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
   if (reach_logit != 0.0) label += cat("-R", reach_logit);
+  if (patience > 0) label += cat("-P", patience);
   return label;
+}
+
+/// The label of a planner's settings (planner_label).
+inline std::string planner_label(const GraphPlannerConfig& c) {
+  return planner_label(c.lookahead, c.reach_logit, c.patience);
 }
 
 /// The suffix an evaluation on a goal file adds to its result file's name: "" for the built-in
@@ -214,9 +222,32 @@ inline void json_differences(const json& a, const json& b, const std::string& pa
 inline json training_part(json key) {
   if (!key.is_object()) return key;
   key.erase("eval_goals_count");
+  key.erase("eval_goals_digest");
   if (auto c = key.find("config"); c != key.end() && c->is_object()) c->erase("eval_goals");
   if (auto s = key.find("settings"); s != key.end() && s->is_object()) s->erase("eval_episodes");
   return key;
+}
+
+/// The lines of a metrics.jsonl file of the epochs before `epochs` (a resumed run keeps them).
+/// @throws IoError naming the file and line of a line that is not a JSON object with an
+/// integer "epoch".
+inline std::vector<std::string> read_metric_lines(const fs::path& path, Index epochs) {
+  std::vector<std::string> lines;
+  if (!fs::exists(path)) return lines;
+  std::istringstream in(read_file(path));
+  Index number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++number;
+    if (line.empty()) continue;
+    const json j = json::parse(line, nullptr, false);
+    const auto epoch = j.is_object() ? j.find("epoch") : j.end();
+    if (j.is_discarded() || !j.is_object() || epoch == j.end() || !epoch->is_number_integer())
+      throw IoError(cat(path.string(), ":", number,
+                        ": not a metrics line (a JSON object with an integer \"epoch\"); "
+                        "remove the file to resume without the losses of earlier epochs"));
+    if (epoch->get<Index>() < epochs) lines.push_back(line);
+  }
+  return lines;
 }
 
 /// What the policy stage of one method runs.
@@ -228,15 +259,36 @@ struct PolicyRun {
   json key;  ///< what the policy is made from (checkpoints of another key are not used)
   std::uint64_t seed;
   bool eval_only = false;  ///< evaluate the checkpoint's policy once, no training
+  /// With a planner: whether the final evaluation also runs without it ("eval" unplanned,
+  /// "eval_planned" planned), or every evaluation is planned.
+  bool plan_both = true;
+  /// Evaluations only: write every episode's steps (observation, waypoint) to
+  /// dir/trace-<planner>.jsonl.
+  bool trace = false;
   /// Optional: called with the trained policy (deterministic actions) at the end.
   std::function<void(const BatchPolicy&)> with_policy;
 };
 
+/// A short, stable name of a trained policy: a digest of what it was trained from (its key
+/// without the evaluation's part), so that two result files of one policy are known as such.
+inline std::string policy_id(const json& key) {
+  const std::string text = training_part(key).dump();
+  const std::uint32_t a = crc32(text);
+  const std::uint32_t b = crc32(text, a ^ 0x9e3779b9U);
+  char id[17];
+  std::snprintf(id, sizeof id, "%08x%08x", a, b);
+  return id;
+}
+
 /// Trains a policy with `run.method` and evaluates it in `env`, in `run.dir`: metrics per epoch
 /// in dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when dir/checkpoint.json
 /// holds the same key), progress with an ETA on stderr. With a planner, evaluations condition
-/// the policy on its waypoints. With `eval_only` the checkpoint's policy is evaluated once. Returns
-/// {"policy": ..., "eval": ..., "eval_history": [...]} for results.json.
+/// the policy on its waypoints (with `plan_both`, the periodic ones do not, and the final one
+/// runs both ways). A checkpoint trained under the same settings but evaluated on other goals is
+/// resumed without its evaluations, and a finished one is evaluated afresh. With `eval_only` the
+/// checkpoint's policy is evaluated once (an unfinished one with a warning, marked
+/// "complete": false). Returns {"policy": ..., "eval": ..., "eval_planned": ...,
+/// "eval_history": [...]} for results.json.
 /// @throws IoError for eval_only without a checkpoint of this key.
 template <GoalEnvironment E, class Model>
 json run_policy_stage(const std::string& program, const PolicyRun& run, const EpisodeDataset& data,
@@ -254,6 +306,23 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   const GoalNetworkConfig net{.obs_dim = data.obs_dim(),
                               .act_dim = data.act_dim(),
                               .relative_goal_dims = settings.relative_goal_dims};
+  {
+    // About: the batch and the activations and gradients of the five networks' passes of an
+    // update, per sample; the replay buffer's slots; the standardised copy of the data.
+    const double per_sample =
+        4.0 * (8.0 * static_cast<double>(3 * net.head_layers * net.head_hidden +
+                                         net.trunk_layers * net.hidden) +
+               static_cast<double>(4 * net.obs_dim + net.act_dim));
+    const double data_bytes =
+        4.0 * static_cast<double>(data.num_states() * (data.obs_dim() + data.sim_dim()) +
+                                  data.num_transitions() * data.act_dim());
+    check_memory(per_sample * static_cast<double>(settings.trainer.batch_size) +
+                     static_cast<double>(settings.buffer_capacity) *
+                         (32.0 + 4.0 * static_cast<double>(net.act_dim)) +
+                     (settings.normalize_observations ? data_bytes : 0.0),
+                 cat("SAC at batch ", settings.trainer.batch_size, " with a replay buffer of ",
+                     settings.buffer_capacity));
+  }
   GaussianActor<float> actor(net, init);
   TwinCritic<float> critic(net, init);
   SACConfig sac_config = settings.sac;
@@ -281,7 +350,9 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
 
   json out;
   json history = json::array();
+  json final_planned;  // the final evaluation with the planner, when it runs both ways
   std::vector<std::string> metric_lines;
+  const bool both = planner != nullptr && run.plan_both;
   with_relabeler(method, pdata, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
     OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
     // The checkpoint carries its key and the evaluations so far as its label, so a
@@ -289,6 +360,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
     const fs::path checkpoint = dir / "checkpoint.bin";
     const fs::path checkpoint_meta = dir / "checkpoint.json";
     json checkpoint_key;  // the key of a checkpoint not resumed, to say how it differs
+    bool same_evaluation = false;
     if (fs::exists(checkpoint)) {
       json meta;
       try {
@@ -297,34 +369,101 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
         std::fprintf(stderr, "%s: %s: not resuming from %s (%s)\n", program.c_str(),
                      method_name(method).c_str(), checkpoint.c_str(), e.what());
       }
-      // Training resumes only under the same key (its evaluation history is of those goals);
-      // an evaluation alone needs the same trained policy.
-      if (meta.is_object() &&
-          (run.eval_only ? training_part(meta.value("key", json())) == training_part(key)
-                         : meta.value("key", json()) == key)) {
+      // The policy is the same when the training part of the key is; its evaluations so far
+      // are of the run's goals only when the whole key is.
+      const json meta_key = meta.is_object() ? meta.value("key", json()) : json();
+      if (meta.is_object() && training_part(meta_key) == training_part(key)) {
         trainer.load(checkpoint);
-        history = meta["eval_history"];
-        std::istringstream lines(
-            fs::exists(dir / "metrics.jsonl") ? read_file(dir / "metrics.jsonl") : std::string());
-        for (std::string line; std::getline(lines, line);)
-          if (!line.empty() && json::parse(line)["epoch"].get<Index>() < trainer.epoch())
-            metric_lines.push_back(line);
+        same_evaluation = meta_key == key;
+        if (same_evaluation) {
+          history = meta.value("eval_history", json::array());
+          final_planned = meta.value("final_planned", json());
+        } else if (!run.eval_only) {
+          std::fprintf(stderr,
+                       "%s: %s: the evaluation settings (goals or episodes) changed since %s was "
+                       "written; its earlier evaluations are not kept\n",
+                       program.c_str(), method_name(method).c_str(), checkpoint.c_str());
+        }
+        metric_lines = read_metric_lines(dir / "metrics.jsonl", trainer.epoch());
         std::fprintf(stderr, "%s: %s: resuming from %s at epoch %lld\n", program.c_str(),
                      method_name(method).c_str(), checkpoint.c_str(),
                      static_cast<long long>(trainer.epoch()));
       } else if (meta.is_object()) {
-        checkpoint_key = meta.value("key", json());
+        checkpoint_key = meta_key;
       }
     }
     const Index first_epoch = trainer.epoch();
     const auto loop_start = std::chrono::steady_clock::now();
-    auto evaluate_agent = [&](Agent& a) {
+    auto evaluate_agent = [&](Agent& a, bool planned) {
       auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
         return agent_act(a, obs, goal);
       };
-      if (planner == nullptr) return evaluate(env, act, eval_config);
-      PlannedPolicy planned(*planner, act);
-      return evaluate(env, planned, eval_config);
+      if (!run.trace) {
+        if (!planned) return evaluate(env, act, eval_config);
+        PlannedPolicy planned_policy(*planner, act);
+        return evaluate(env, planned_policy, eval_config);
+      }
+      // Every step's observation and, with the planner, the waypoint it gave (-1: the goal).
+      std::vector<json> steps;
+      std::optional<PlannedPolicy<Model, CSRGraph, decltype(act)>> planned_policy;
+      if (planned) planned_policy.emplace(*planner, act);
+      auto traced = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+        Matrix<float> actions = planned ? (*planned_policy)(obs, goal) : act(obs, goal);
+        steps.resize(static_cast<std::size_t>(obs.cols()), json::array());
+        for (Index k = 0; k < obs.cols(); ++k) {
+          json step = json::array();
+          for (Index i = 0; i < obs.rows(); ++i) step.push_back(obs(i, k));
+          step.push_back(planned ? planned_policy->episodes()[static_cast<std::size_t>(k)].waypoint
+                                 : -1);
+          steps[static_cast<std::size_t>(k)].push_back(std::move(step));
+        }
+        return actions;
+      };
+      EvaluationResult r = evaluate(env, traced, eval_config);
+      std::string lines;
+      for (std::size_t k = 0; k < r.episodes.size(); ++k) {
+        const auto& e = r.episodes[k];
+        lines += json{{"episode", k},
+                      {"goal", e.goal},
+                      {"group", e.group},
+                      {"final_success", e.final_success},
+                      {"final_distance", e.final_distance},
+                      {"steps", steps[k]}}
+                     .dump() +
+                 "\n";
+      }
+      const fs::path path =
+          dir /
+          cat("trace-", planned ? planner_label(planner->config()) : planner_label(0), ".jsonl");
+      write_file_atomic(path, lines);
+      std::fprintf(stderr, "%s: wrote %s\n", program.c_str(), path.c_str());
+      return r;
+    };
+    const std::string planned_label =
+        planner != nullptr ? planner_label(planner->config()) : planner_label(0);
+    // One evaluation as results.json records it, after `epochs` epochs of training.
+    auto evaluation_record = [&](const EvaluationResult& r, bool planned, Index epochs) {
+      json e = evaluation_json(r, groups_key);
+      e["epoch"] = epochs - 1;
+      e["planner"] = planned ? planned_label : planner_label(0);
+      return e;
+    };
+    auto print_evaluation = [&](const char* what, const EvaluationResult& r) {
+      std::string groups;
+      for (const auto& [name, g] : r.groups) {
+        char success[16];
+        std::snprintf(success, sizeof success, "%.3f", g.final_success);
+        groups += cat(groups.empty() ? "" : " ", name, ":", success);
+      }
+      std::fprintf(stderr, "%s: %s %s: final success %.3f  distance %.3g  anytime %.3f  [%s]\n",
+                   program.c_str(), method_name(method).c_str(), what, r.overall.final_success,
+                   r.overall.final_distance, r.overall.anytime_success, groups.c_str());
+    };
+    // The planned half of a final evaluation that runs both ways.
+    auto evaluate_planned_final = [&](Agent& a) {
+      const EvaluationResult r = evaluate_agent(a, true);
+      print_evaluation(cat("eval with the planner (", planned_label, ")").c_str(), r);
+      final_planned = evaluation_record(r, true, trainer.epoch());
     };
     if (run.eval_only) {
       if (trainer.epoch() == 0) {
@@ -337,22 +476,52 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
                           " policy of these settings to evaluate (train it first)",
                           which.empty() ? "" : "; the checkpoint's settings differ in ", which));
       }
-      const EvaluationResult r = evaluate_agent(agent);
-      json e = evaluation_json(r, groups_key);
-      e["epoch"] = trainer.epoch() - 1;
-      out["eval"] = e;
-      std::fprintf(stderr, "%s: %s eval of epoch %lld: final success %.3f  distance %.3g\n",
-                   program.c_str(), method_name(method).c_str(),
-                   static_cast<long long>(trainer.epoch()), r.overall.final_success,
-                   r.overall.final_distance);
+      const bool complete = trainer.done();
+      if (!complete)
+        std::fprintf(stderr,
+                     "%s: %s: warning: %s holds an unfinished policy (%lld of %lld epochs); "
+                     "evaluating it as it is (\"complete\": false in the results)\n",
+                     program.c_str(), method_name(method).c_str(), checkpoint.c_str(),
+                     static_cast<long long>(trainer.epoch()),
+                     static_cast<long long>(trainer_config.epochs));
+      const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
+      out["eval"] = evaluation_record(r, planner != nullptr && !both, trainer.epoch());
+      print_evaluation(cat("eval after ", trainer.epoch(), " epochs").c_str(), r);
+      if (both) evaluate_planned_final(agent);
+      for (json* e : {&out["eval"], &final_planned})
+        if (!e->is_null()) {
+          (*e)["epochs_trained"] = trainer.epoch();
+          (*e)["complete"] = complete;
+        }
       if (run.with_policy)
         run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
           return agent_act(agent, obs, goal);
         });
+      if (!final_planned.is_null()) out["eval_planned"] = final_planned;
       return;
     }
+    auto save_checkpoint = [&] {
+      json meta = {{"key", key}, {"eval_history", history}};
+      if (!final_planned.is_null()) meta["final_planned"] = final_planned;
+      trainer.save(checkpoint, meta.dump());
+      write_json(checkpoint_meta, meta);  // for people; the label is what counts
+    };
     while (!trainer.done()) {
-      const EpochReport r = trainer.run_epoch(evaluate_agent);
+      const bool last = trainer.epoch() + 1 == trainer_config.epochs;
+      EpochReport r;
+      try {
+        r = trainer.run_epoch(
+            [&](Agent& a) { return evaluate_agent(a, planner != nullptr && !both); });
+      } catch (const TrainingDiverged& e) {
+        throw std::runtime_error(
+            cat(e.what(), ". Likely causes: SAC's learning rate (", settings.sac.lr,
+                ", --sac-lr), its entropy weight (", settings.sac.alpha, ", --sac-alpha)",
+                uses_rnet(method) ? cat(" or the reward's RNet weight (",
+                                        settings.gofresh.rnet_weight, ", --rnet-weight)")
+                                  : std::string(),
+                "; ", checkpoint.string(),
+                fs::exists(checkpoint) ? " keeps the last good epochs" : " was not written"));
+      }
       json line = {{"epoch", r.epoch},
                    {"critic_loss", r.mean.critic_loss},
                    {"actor_loss", r.mean.actor_loss},
@@ -374,44 +543,39 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
           static_cast<long long>(trainer_config.epochs), r.mean.critic_loss, r.mean.actor_loss,
           r.mean.q_mean, r.seconds_fill, r.seconds_updates, format_duration(eta).c_str());
       if (r.eval) {
-        json e = evaluation_json(*r.eval, groups_key);
-        e["epoch"] = r.epoch;
+        json e = evaluation_record(*r.eval, planner != nullptr && !both, r.epoch + 1);
         line["eval"] = e;
         history.push_back(e);
-        out["eval"] = e;
-        std::string groups;
-        for (const auto& [name, s] : r.eval->groups) {
-          char success[16];
-          std::snprintf(success, sizeof success, "%.3f", s.final_success);
-          groups += cat(groups.empty() ? "" : " ", name, ":", success);
-        }
-        std::fprintf(stderr, "%s: %s eval: final success %.3f  distance %.3g  anytime %.3f  [%s]\n",
-                     program.c_str(), method_name(method).c_str(), r.eval->overall.final_success,
-                     r.eval->overall.final_distance, r.eval->overall.anytime_success,
-                     groups.c_str());
+        print_evaluation("eval", *r.eval);
       }
+      if (last && both) evaluate_planned_final(agent);
       metric_lines.push_back(line.dump());
       std::string all;
       for (const auto& l : metric_lines) all += l + "\n";
       write_file_atomic(dir / "metrics.jsonl", all);
-      if (r.eval || trainer.done()) {
-        const json meta = {{"key", key}, {"eval_history", history}};
-        trainer.save(checkpoint, meta.dump());
-        write_json(checkpoint_meta, meta);  // for people; the label is what counts
-      }
+      if (r.eval || trainer.done()) save_checkpoint();
     }
-    if (!out.contains("eval") && !history.empty()) out["eval"] = history.back();
+    // A finished policy whose evaluations were of other goals (or of no planner) is evaluated
+    // again, so that the results are always of this run's settings.
+    if (history.empty() || (both && final_planned.is_null())) {
+      if (history.empty()) {
+        const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
+        print_evaluation("eval", r);
+        history.push_back(evaluation_record(r, planner != nullptr && !both, trainer.epoch()));
+      }
+      if (both && final_planned.is_null()) evaluate_planned_final(agent);
+      save_checkpoint();
+    }
+    out["eval"] = history.back();
+    if (both) out["eval_planned"] = final_planned;
     if (run.with_policy)
       run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
         return agent_act(agent, obs, goal);
       });
   });
-  if (out.contains("eval"))
-    out["eval"]["planner"] = planner != nullptr ? planner_label(planner->config().lookahead,
-                                                                planner->config().reach_logit)
-                                                : planner_label(0);
   out["policy"] = {
       {"method", method_name(method)},
+      {"id", policy_id(key)},
       {"settings", settings_json(settings)},
       {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
       {"checkpoint", (dir / "checkpoint.bin").string()},

@@ -27,6 +27,32 @@ TEST_CASE("parse_csv: comments, header, cells; errors name the line", "[io][csv]
                     Catch::Contains("no header"));
 }
 
+TEST_CASE("parse_csv: spreadsheets' byte order mark and CR or CRLF line ends", "[io][csv]") {
+  for (const std::string& text : {std::string("\xEF\xBB\xBFx,y\n1,2\n"), std::string("x,y\r1,2\r"),
+                                  std::string("x,y\r\n1,2\r\n"), std::string("x,y\r1,2")}) {
+    const auto t = gofresh::io::parse_csv(text, "s.csv");
+    REQUIRE(t.num_rows() == 1);
+    CHECK(t.number(0, t.column("x")) == 1.0);
+    CHECK(t.number(0, t.column("y")) == 2.0);
+  }
+  // Line numbers count CR-only lines too.
+  CHECK_THROWS_WITH(gofresh::io::parse_csv("x,y\r1,2\r3,a\r", "cr.csv").number(1, 1),
+                    Catch::Contains("cr.csv:3"));
+}
+
+TEST_CASE("CsvReader: a huge cell is cut in messages", "[io][csv]") {
+  const std::string cell(10'000'000, '7');
+  const auto t = gofresh::io::parse_csv("x,y\n1," + cell + "z\n", "big.csv");
+  try {
+    (void)t.number(0, 1);
+    FAIL("no error");
+  } catch (const gofresh::IoError& e) {
+    const std::string what = e.what();
+    CHECK(what.size() < 200);
+    CHECK_THAT(what, Catch::Contains("big.csv:2") && Catch::Contains("(10000001 bytes)"));
+  }
+}
+
 TEST_CASE("read_umaze_goals: x, y and optional ori; rooms; invalid positions", "[envs][umaze]") {
   gofresh::test::TempDir dir;
   gofresh::write_file_atomic(dir / "goals.csv", "x,y,ori,note\n5,-20,0.5,a\n20,-4,0,b\n");
@@ -39,7 +65,7 @@ TEST_CASE("read_umaze_goals: x, y and optional ori; rooms; invalid positions", "
   CHECK(gofresh::envs::read_umaze_goals(dir / "xy.csv")[0].pose.ori == 0);
   gofresh::write_file_atomic(dir / "wall.csv", "x,y\n12,-5\n");
   CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "wall.csv"),
-                    Catch::Contains("wall.csv") && Catch::Contains("not a valid position"));
+                    Catch::Contains("wall.csv:2") && Catch::Contains("not a valid position"));
   gofresh::write_file_atomic(dir / "noy.csv", "x,z\n1,2\n");
   CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "noy.csv"), Catch::Contains("'y'"));
   CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(dir / "missing.csv"),

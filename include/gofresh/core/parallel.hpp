@@ -10,6 +10,7 @@
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/floating_point.hpp"
+#include "gofresh/core/memory.hpp"
 #include "gofresh/core/thread_pool.hpp"
 #include "gofresh/core/types.hpp"
 
@@ -27,10 +28,21 @@ inline constexpr int kMaxThreads = 1024;
 
 /// Sets the number of threads parallel loops use, and OpenMP's (which Eigen's products use
 /// outside the library's loops).
-/// @throws std::invalid_argument if n < 1 or n > kMaxThreads.
+/// @throws std::invalid_argument if n < 1 or n > kMaxThreads, or if the threads' stacks (the
+/// pool's and OpenMP's) would not fit in the memory the process may use; std::runtime_error
+/// when the system refuses the threads (the previous count stays).
 inline void set_num_threads(int n) {
   GOFRESH_EXPECTS(n >= 1 && n <= kMaxThreads,
                   cat("set_num_threads: thread count must be in [1, ", kMaxThreads, "], got ", n));
+  if (n != num_threads()) {
+    double stack = 8 << 20;  // the usual default where the limit cannot be read
+#if defined(__unix__) || defined(__APPLE__)
+    rlimit limit{};
+    if (::getrlimit(RLIMIT_STACK, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY)
+      stack = static_cast<double>(limit.rlim_cur);
+#endif
+    check_memory(2 * n * stack, cat("set_num_threads: ", n, " threads (their stacks)"));
+  }
   detail::ThreadPool::instance().resize(n);
 #if defined(_OPENMP)
   omp_set_num_threads(n);

@@ -24,10 +24,13 @@
 #include <cstdint>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 #include <vector>
 
+#include "gofresh/core/config.hpp"
 #include "gofresh/core/floating_point.hpp"
 #include "gofresh/core/load_adaptation.hpp"
 #include "gofresh/core/types.hpp"
@@ -108,13 +111,24 @@ class ThreadPool {
   [[nodiscard]] int threads() const noexcept { return threads_.load(); }
 
   /// Changes the number of threads (workers + the caller). Not to be called while a loop runs.
+  /// @throws std::runtime_error when the system refuses that many threads; the pool keeps its
+  /// previous size.
   void resize(int threads) {
     const std::lock_guard lock(run_mutex_);
-    if (threads == threads_.load()) return;
+    const int before = threads_.load();
+    if (threads == before) return;
     stop_workers();
     threads_.store(threads);
     adaptation_ = LoadAdaptation{};
-    start_workers();
+    try {
+      start_workers();
+    } catch (const std::system_error& e) {
+      stop_workers();
+      threads_.store(before);
+      start_workers();
+      throw std::runtime_error(
+          cat("cannot start ", threads, " threads (", e.what(), "); ask for fewer threads"));
+    }
   }
 
   /// Whether loops may run on the caller alone where that measures faster (load_adaptation.hpp).

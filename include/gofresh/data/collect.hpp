@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "gofresh/core/memory.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/data/episode_dataset.hpp"
@@ -28,6 +29,12 @@ template <class Episode>
 [[nodiscard]] EpisodeDataset collect_episodes(EpisodeShape shape, Index episodes, Index length,
                                               std::uint64_t seed, Episode&& episode,
                                               const std::function<void(Index, Index)>& progress) {
+  // Sizes in double: 2e9 episodes of 2e9 steps overflow any integer product.
+  const double states = static_cast<double>(episodes) * (static_cast<double>(length) + 1);
+  check_memory(4 * (states * static_cast<double>(shape.obs_dim + shape.sim_dim) +
+                    static_cast<double>(episodes) * static_cast<double>(length) *
+                        static_cast<double>(shape.act_dim)),
+               cat("a dataset of ", episodes, " episodes of ", length, " steps"));
   EpisodeDataset data(shape.obs_dim, shape.act_dim, shape.sim_dim);
   data.reserve(episodes, episodes * (length + 1));
   const Rng base(seed);

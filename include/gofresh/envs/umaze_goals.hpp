@@ -78,21 +78,21 @@ static_assert(GoalEnvironment<UMazeGoalEnv>);
 /// @throws IoError naming the file, line and column of a missing or bad value, or a goal
 /// outside the maze's free space.
 [[nodiscard]] inline std::vector<MazeGoal> read_umaze_goals(const std::filesystem::path& path) {
-  const io::CsvTable table = io::read_csv(path);
-  const Index cx = table.column("x");
-  const Index cy = table.column("y");
-  const Index co = table.find_column("ori");
-  if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
+  io::CsvReader csv = io::CsvReader::open(path);
+  const Index cx = csv.column("x");
+  const Index cy = csv.column("y");
+  const Index co = csv.find_column("ori");
   std::vector<MazeGoal> goals;
-  for (Index r = 0; r < table.num_rows(); ++r) {
-    const double x = table.number(r, cx);
-    const double y = table.number(r, cy);
-    const double ori = co >= 0 ? table.number(r, co) : 0.0;
+  while (csv.next()) {
+    const double x = csv.number(cx);
+    const double y = csv.number(cy);
+    const double ori = co >= 0 ? csv.number(co) : 0.0;
     if (!UMaze::is_valid(x, y))
-      throw IoError(cat(path.string(), ": goal ", r, " at (", x, ", ", y,
+      throw IoError(cat(path.string(), ":", csv.line(), ": goal at (", x, ", ", y,
                         ") is not a valid position in the maze"));
     goals.push_back({{x, y, ori}, UMaze::room_of(x, y)});
   }
+  if (goals.empty()) throw IoError(cat(path.string(), ": no goals"));
   return goals;
 }
 

@@ -31,6 +31,10 @@ struct GraphPlannerConfig {
   /// How many hops along the path the waypoint lies: 1 is the next node (the rule of Search on
   /// the Replay Buffer); more hands the policy sub-goals as far as it was trained to reach.
   Index lookahead = 1;
+  /// Steps a waypoint is held before the planner passes it for the next one along the path
+  /// when it is not reached (a node the policy cannot match, or that the reach test never
+  /// accepts, would otherwise hold the episode); 0 holds it until it is reached.
+  Index patience = 0;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -41,6 +45,8 @@ struct GraphPlannerConfig {
                     cat("GraphPlannerConfig: reach_logit must be finite, got ", reach_logit));
     GOFRESH_EXPECTS(lookahead >= 1,
                     cat("GraphPlannerConfig: lookahead must be >= 1, got ", lookahead));
+    GOFRESH_EXPECTS(patience >= 0,
+                    cat("GraphPlannerConfig: patience must be >= 0, got ", patience));
   }
 };
 
@@ -51,6 +57,8 @@ struct PlannerEpisode {
   Vertex goal_node = -1;   ///< NN_in(goal)
   Vertex waypoint = -1;    ///< the node headed for; -1 when heading for the goal itself
   Index replans = 0;       ///< times the waypoint was chosen afresh from the state's node
+  Index held = 0;          ///< steps the current waypoint has been held
+  Index skips = 0;         ///< waypoints passed for want of patience
 };
 
 /// Chooses, at each step of an episode, the goal to condition a goal-conditioned policy on:
@@ -163,6 +171,7 @@ class GraphPlanner {
       for (Index k = 0; k < config_.lookahead && v != g; ++k) v = paths.next_hop(v, g);
       return v;
     };
+    const Vertex before = ep.waypoint;
     if (ep.waypoint < 0 || !paths.reachable(ep.waypoint, g) ||
         paths.hops(here, g) < paths.hops(ep.waypoint, g)) {
       ep.waypoint = ahead(here);
@@ -170,6 +179,12 @@ class GraphPlanner {
     }
     while (ep.waypoint != g && within_reach(e, graph_->graph.node(ep.waypoint).embedding))
       ep.waypoint = ahead(ep.waypoint);
+    ep.held = ep.waypoint == before ? ep.held + 1 : 0;
+    if (config_.patience > 0 && ep.held > config_.patience && ep.waypoint != g) {
+      ep.waypoint = ahead(ep.waypoint);
+      ep.held = 0;
+      ++ep.skips;
+    }
     if (ep.waypoint == g) {
       ep.waypoint = -1;
       return ep.goal;

@@ -108,13 +108,11 @@ inline EpisodeArrays read_episode_file(const std::filesystem::path& path) {
   return data;
 }
 
-/// Writes a dataset as a per-episode directory (layout 1) readable by the reference
-/// implementation and by numpy: `episode_<index:06d>_<T>.npz` with float32 `observation`,
-/// `action` (a zero action[0] prepended) and `physics` when the dataset has simulator states.
-/// Files are written in parallel, each atomically.
-inline void save_episode_directory(const EpisodeDataset& data, const std::filesystem::path& dir,
-                                   bool compress = false) {
-  std::filesystem::create_directories(dir);
+namespace detail {
+
+/// Writes the episode files of save_episode_directory into an existing directory.
+inline void write_episode_files(const EpisodeDataset& data, const std::filesystem::path& dir,
+                                bool compress) {
   parallel_for(data.num_episodes(), [&](Index e) {
     const Index steps = data.episode_length(e);
     Npz npz;
@@ -129,6 +127,46 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
                   static_cast<long long>(steps));
     write_npz(dir / name, npz, compress);
   });
+}
+
+}  // namespace detail
+
+/// Writes a dataset as a per-episode directory (layout 1) readable by the reference
+/// implementation and by numpy: `episode_<index:06d>_<T>.npz` with float32 `observation`,
+/// `action` (a zero action[0] prepended) and `physics` when the dataset has simulator states.
+/// Files are written in parallel into a fresh directory beside `dir` (`dir.tmp-PID`), which is
+/// renamed to `dir` once every file is written: `dir` holds a whole dataset or none, and an
+/// existing dataset is never mixed with another.
+/// @throws IoError if `dir` exists and is not an empty directory, or on a failed write (the
+/// partial directory is removed).
+inline void save_episode_directory(const EpisodeDataset& data, const std::filesystem::path& dir,
+                                   bool compress = false) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && (!fs::is_directory(dir, ec) || !fs::is_empty(dir, ec)))
+    throw IoError(
+        cat(dir.string(), fs::is_directory(dir, ec)
+                              ? ": the directory is not empty (a dataset there would mix with this "
+                                "one); remove it or choose a new --out"
+                              : ": exists and is not a directory; choose a new --out"));
+  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw IoError(cat(parent.string(), ": cannot create the directory (", ec.message(), ")"));
+  const fs::path tmp = dir.string() + ".tmp-" + std::to_string(current_process_id());
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directory(tmp, ec) || ec)
+    throw IoError(cat(tmp.string(), ": cannot create the directory (", ec.message(), ")"));
+  try {
+    detail::write_episode_files(data, tmp, compress);
+    fs::remove(dir, ec);  // an empty directory, if any
+    fs::rename(tmp, dir, ec);
+    if (ec)
+      throw IoError(
+          cat(dir.string(), ": cannot rename ", tmp.string(), " to it (", ec.message(), ")"));
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
 }
 
 /// Loads an OGBench `.npz` (layout 2, either form). Episodes of a single state (two terminals
@@ -184,9 +222,15 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
       qpos = npz.at("qpos", {n, -1}).as_matrix<float>(cat(file, ": qpos"));
       qvel = npz.at("qvel", {n, -1}).as_matrix<float>(cat(file, ": qvel"));
     }
-    Index states = 0;
+    Index states = 0, with_transitions = 0;
     for (const auto& [first, last] : episodes)
-      if (last > first) states += last - first + 1;
+      if (last > first) {
+        states += last - first + 1;
+        ++with_transitions;
+      }
+    if (with_transitions == 0)
+      throw IoError(cat(file, ": no episode with a transition (all ", episodes.size(),
+                        " episodes are a single state: is 'terminals' set on every row?)"));
     obs.resize(d, states);
     transitions.resize(act.rows(), states - static_cast<Index>(episodes.size()));
     if (qpos.size() > 0) sim.resize(qpos.rows() + qvel.rows(), states);
@@ -258,8 +302,11 @@ inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path
 /// Loads either layout: a directory is read as layout 1, a file as layout 2.
 [[nodiscard]] inline EpisodeDataset load_dataset(const std::filesystem::path& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return load_episode_directory(path);
-  if (!std::filesystem::exists(path, ec))
+  const auto status = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw IoError(cat(path.string(), ": cannot read (", ec.message(), ")"));
+  if (std::filesystem::is_directory(status)) return load_episode_directory(path);
+  if (!std::filesystem::exists(status))
     throw IoError(cat(path.string(), ": no such file or directory"));
   return load_ogbench(path);
 }

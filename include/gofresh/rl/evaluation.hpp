@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -136,6 +137,11 @@ template <GoalEnvironment E, class Policy>
     GOFRESH_EXPECTS(actions.rows() == act_dim && actions.cols() == n,
                     cat("evaluate: the policy returned ", actions.rows(), " x ", actions.cols(),
                         " actions, expected ", act_dim, " x ", n));
+    if (!actions.allFinite())
+      for (Index k = 0; k < n; ++k)
+        if (!actions.col(k).allFinite())
+          throw std::runtime_error(cat("evaluate: the policy's action for episode ", k, " at step ",
+                                       t, " is not finite (did its training diverge?)"));
     parallel_for_chunks(n, kChunk, [&](Index, Index b, Index e) {
       for (Index k = b; k < e; ++k) {
         auto& env = envs[static_cast<std::size_t>(k)];

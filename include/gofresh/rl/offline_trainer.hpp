@@ -5,8 +5,10 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string_view>
 
 #include "gofresh/core/archive.hpp"
@@ -50,6 +52,14 @@ void for_each_field(const OfflineTrainerConfig& c, F&& f) {
   f("eval_interval", c.eval_interval);
   f("seed", c.seed);
 }
+
+/// Thrown when an epoch's SAC updates end in non-finite losses: training diverged (too large
+/// a learning rate, entropy weight or reward scale). The trainer stays at that epoch; the last
+/// checkpoint saved before it holds the last good state.
+class TrainingDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What one epoch did.
 struct EpochReport {
@@ -109,6 +119,7 @@ class OfflineTrainer {
   /// Runs the next epoch; `evaluate(agent)` returns an EvaluationResult and is called when the
   /// epoch is an evaluation epoch.
   /// @pre !done()
+  /// @throws TrainingDiverged when the epoch's losses are not finite (the epoch is not counted).
   template <class Evaluate>
   EpochReport run_epoch(Evaluate&& evaluate) {
     GOFRESH_EXPECTS(!done(), cat("OfflineTrainer: all ", config_.epochs, " epochs have run"));
@@ -128,6 +139,12 @@ class OfflineTrainer {
     }
     report.mean /= static_cast<double>(config_.updates_per_epoch);
     report.seconds_updates = seconds_since(start);
+    const SACMetrics& m = report.mean;
+    if (!std::isfinite(m.critic_loss) || !std::isfinite(m.actor_loss) || !std::isfinite(m.q_mean) ||
+        !std::isfinite(m.alpha))
+      throw TrainingDiverged(cat("OfflineTrainer: the SAC updates of epoch ", epoch_,
+                                 " diverged (critic loss ", m.critic_loss, ", actor loss ",
+                                 m.actor_loss, ", mean Q ", m.q_mean, ", alpha ", m.alpha, ")"));
     if (evaluates(epoch_)) report.eval = evaluate(*agent_);
     ++epoch_;
     return report;

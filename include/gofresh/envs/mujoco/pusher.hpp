@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -225,20 +226,34 @@ class PusherGoalEnv {
 static_assert(GoalEnvironmentWithMetrics<PusherGoalEnv>);
 
 /// Reads pusher goals from a CSV file with a header and columns hand_x, hand_y, puck_x,
-/// puck_y (other columns are ignored), like reference/pusher-eval-goals.csv.
-/// @throws IoError naming the file, line and column of a missing or bad value.
+/// puck_y (other columns are ignored), like the reference's pusher evaluation goals. Hands
+/// must lie in the hand's box and pucks on the table (within a table's size of the box).
+/// @throws IoError naming the file, line and column of a missing, bad or out-of-range value.
 [[nodiscard]] inline std::vector<PusherGoalEnv::Goal> read_pusher_goals(
     const std::filesystem::path& path) {
-  const io::CsvTable table = io::read_csv(path);
-  const std::array<Index, 4> cols = {table.column("hand_x"), table.column("hand_y"),
-                                     table.column("puck_x"), table.column("puck_y")};
-  if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
+  io::CsvReader csv = io::CsvReader::open(path);
+  static constexpr std::array<const char*, 4> kColumns = {"hand_x", "hand_y", "puck_x", "puck_y"};
+  std::array<Index, 4> cols{};
+  for (std::size_t c = 0; c < 4; ++c) cols[c] = csv.column(kColumns[c]);
   std::vector<PusherGoalEnv::Goal> goals;
-  for (Index r = 0; r < table.num_rows(); ++r) {
+  while (csv.next()) {
     PusherGoalEnv::Goal g{};
-    for (std::size_t c = 0; c < 4; ++c) g[c] = table.number(r, cols[c]);
+    for (std::size_t c = 0; c < 4; ++c) {
+      g[c] = csv.number(cols[c]);
+      // The puck may be pushed beyond the hand's box, but not off a table of that size.
+      const std::size_t axis = c % 2;
+      const double margin = c < 2 ? 0.0 : Pusher::kHandHigh[axis] - Pusher::kHandLow[axis];
+      const double low = Pusher::kHandLow[axis] - margin, high = Pusher::kHandHigh[axis] + margin;
+      if (g[c] < low || g[c] > high) {
+        char range[64];
+        std::snprintf(range, sizeof range, "[%g, %g]", low, high);
+        throw IoError(cat(path.string(), ":", csv.line(), ": column '", kColumns[c],
+                          "': ", csv.cell(cols[c]), " is outside ", range));
+      }
+    }
     goals.push_back(g);
   }
+  if (goals.empty()) throw IoError(cat(path.string(), ": no goals"));
   return goals;
 }
 

@@ -19,6 +19,7 @@
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/core/utf8.hpp"
 #include "gofresh/data/collect.hpp"
 #include "gofresh/envs/mujoco/handles.hpp"
 #include "gofresh/io/csv.hpp"
@@ -320,20 +321,25 @@ static_assert(GoalEnvironment<WalkerGoalEnv>);
 /// (other columns are ignored); unnamed goals are called goal0, goal1, ...
 /// @throws IoError naming the file, line and column of a missing or bad value.
 [[nodiscard]] inline std::vector<WalkerGoal> read_walker_goals(const std::filesystem::path& path) {
-  const io::CsvTable table = io::read_csv(path);
+  io::CsvReader csv = io::CsvReader::open(path);
   static constexpr std::array<const char*, 9> kColumns = {"rootz",     "rootx",      "rooty",
                                                           "right_hip", "right_knee", "right_ankle",
                                                           "left_hip",  "left_knee",  "left_ankle"};
   std::array<Index, 9> cols{};
-  for (std::size_t i = 0; i < 9; ++i) cols[i] = table.column(kColumns[i]);
-  const Index name = table.find_column("name");
-  if (table.num_rows() == 0) throw IoError(cat(path.string(), ": no goals"));
+  for (std::size_t i = 0; i < 9; ++i) cols[i] = csv.column(kColumns[i]);
+  const Index name = csv.find_column("name");
   std::vector<WalkerGoal> goals;
-  for (Index r = 0; r < table.num_rows(); ++r) {
-    WalkerGoal g{name >= 0 ? std::string(table.cell(r, name)) : cat("goal", r), {}};
-    for (std::size_t i = 0; i < 9; ++i) g.qpos[i] = table.number(r, cols[i]);
+  while (csv.next()) {
+    const Index r = static_cast<Index>(goals.size());
+    WalkerGoal g{name >= 0 ? std::string(csv.cell(name)) : cat("goal", r), {}};
+    // Goal names become keys of results.json, which must be UTF-8.
+    if (const std::size_t at = invalid_utf8_at(g.name); at != std::string::npos)
+      throw IoError(
+          cat(path.string(), ":", csv.line(), ": column 'name': byte ", at, " is not valid UTF-8"));
+    for (std::size_t i = 0; i < 9; ++i) g.qpos[i] = csv.number(cols[i]);
     goals.push_back(std::move(g));
   }
+  if (goals.empty()) throw IoError(cat(path.string(), ": no goals"));
   return goals;
 }
 
