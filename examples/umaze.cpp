@@ -61,7 +61,7 @@ Preset with_best_settings(Preset p) {
 // paper: the reference's maze settings (the paper's appendix tables), reward, inputs and all.
 // small: the paper's dataset and RNet budget (the graph needs them: with a tenth of the data and a
 // fifth of the RNet updates some seeds give edges through walls), a policy budget for 2 cores
-// (200k updates at batch 256 instead of 1M at batch 2048) and the best settings. tiny: a smoke
+// (120k updates at batch 256 instead of 1M at batch 2048) and the best settings. tiny: a smoke
 // run with the best settings.
 Preset preset(const std::string& name) {
   // The graph scans every state and transition (the reference subsamples 1% of each).
@@ -84,7 +84,7 @@ Preset preset(const std::string& name) {
          .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
          .graph = graph,
          .trainer =
-             {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
+             {.epochs = 120, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
          .buffer_capacity = 1000000,
          .eval_episodes = 500});
   return with_best_settings(

@@ -317,7 +317,9 @@ struct PipelineOptions {
   std::string planner = "both";
   Index planner_lookahead = 1;
   double planner_reach_logit = 0.0;
-  Index planner_patience = 0;
+  std::optional<Index> planner_patience;  ///< default: twice the environment's tau_reach
+  Index planner_direct_hops = GraphPlannerConfig{}.direct_hops;
+  std::string planner_on_stall = "goal";
   bool eval_only = false;
   bool eval_trace = false;
   bool overwrite = false;
@@ -402,9 +404,20 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "evaluation with --planner graph: a waypoint is reached when the RNet's logit "
                  "from the state to it exceeds this (default 0, sigmoid 0.5)");
   app.add_option("--planner-patience", o.planner_patience,
-                 "evaluation with the planner: steps a waypoint is held before it is passed for "
-                 "the next one when it is not reached (default 0: until reached)")
+                 "evaluation with the planner: steps a waypoint is held without being reached "
+                 "before the planner gives it up (--planner-on-stall; default twice tau_reach, "
+                 "0: until reached)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--planner-direct-hops", o.planner_direct_hops,
+                 cat("evaluation with the planner: the goal itself once its node is at most this "
+                     "many hops away (default ",
+                     GraphPlannerConfig{}.direct_hops, "; 0: the lookahead)"))
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--planner-on-stall", o.planner_on_stall,
+                 "evaluation with the planner: what a waypoint not reached within the patience "
+                 "gives way to: the goal itself for the rest of the episode (goal), or the next "
+                 "waypoint (next)")
+      ->check(CLI::IsMember({"goal", "next"}));
   app.add_flag("--eval-only", o.eval_only,
                "evaluate the method's trained policy (its checkpoint) without training, on "
                "the run's goals or those of --eval-goals; writes "
@@ -468,11 +481,23 @@ int run_compare(const EnvironmentSpec<E>& spec, const PipelineOptions& o) {
   return 0;
 }
 
+/// The planner the options ask for in an environment of `tau_reach`, finding nodes as a graph
+/// built with `nearest_candidates`.
+inline GraphPlannerConfig planner_config(const PipelineOptions& o, Index tau_reach,
+                                         Index nearest_candidates) {
+  return {
+      .nearest_candidates = nearest_candidates,
+      .reach_logit = o.planner_reach_logit,
+      .lookahead = o.planner_lookahead,
+      .direct_hops = o.planner_direct_hops,
+      .patience = o.planner_patience.value_or(2 * tau_reach),
+      .on_stall = o.planner_on_stall == "next" ? PlannerStall::kNextWaypoint : PlannerStall::kGoal};
+}
+
 /// The name of an evaluation-only result file: eval-<planner>[-<goal file's stem>].json, the
 /// planner "none-and-graph..." when both ways are evaluated.
-inline std::string eval_only_file_name(const PipelineOptions& o) {
-  const std::string planned =
-      planner_label(o.planner_lookahead, o.planner_reach_logit, o.planner_patience);
+inline std::string eval_only_file_name(const PipelineOptions& o, Index tau_reach) {
+  const std::string planned = planner_label(planner_config(o, tau_reach, 0));
   const std::string label = o.planner == "none"    ? planner_label(0)
                             : o.planner == "graph" ? planned
                                                    : "none-and-" + planned;
@@ -578,7 +603,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.relative_goal_dims) policy_overrides["relative_goal_dims"] = *o.relative_goal_dims;
   results["config"].update(policy_overrides);
   const fs::path results_path = !policy_stage ? out / "results.json"
-                                : o.eval_only ? method_dir / eval_only_file_name(o)
+                                : o.eval_only ? method_dir / eval_only_file_name(o, spec.tau_reach)
                                               : method_dir / "results.json";
   const bool plan = o.planner != "none";
   // One run at a time writes a directory of results; the RNet and graph files it shares with
@@ -707,11 +732,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   // Stage 4: offline SAC on relabeled data, then evaluation.
   if (o.eval_only) check_results_file();
   const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
-  const GraphPlanner<FoldedRNet<float>> planner(graph, folded,
-                                                {.nearest_candidates = p.graph.nearest_candidates,
-                                                 .reach_logit = o.planner_reach_logit,
-                                                 .lookahead = o.planner_lookahead,
-                                                 .patience = o.planner_patience});
+  const GraphPlanner<FoldedRNet<float>> planner(
+      graph, folded, planner_config(o, spec.tau_reach, p.graph.nearest_candidates));
   if (plan && spec.planner_pictures && !o.eval_only)
     run.with_policy = [&](const BatchPolicy& policy) {
       spec.planner_pictures(method_dir, planner, policy, results);

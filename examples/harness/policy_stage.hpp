@@ -2,6 +2,7 @@
 // offline with checkpoints and per-epoch metrics, evaluate, and summarise the results as JSON.
 #pragma once
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -37,17 +38,24 @@ using nlohmann::json;
 /// The evaluation's planner as results name it: "none" (lookahead 0: no planner), "graph"
 /// (waypoints one hop ahead), or "graph-L<k>" for a lookahead of k hops; "-R<logit>" follows
 /// when waypoints count as reached at another logit than 0.
-inline std::string planner_label(Index lookahead, double reach_logit = 0.0, Index patience = 0) {
+inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
   if (lookahead <= 0) return "none";
   std::string label = lookahead == 1 ? std::string("graph") : cat("graph-L", lookahead);
   if (reach_logit != 0.0) label += cat("-R", reach_logit);
-  if (patience > 0) label += cat("-P", patience);
   return label;
 }
 
-/// The label of a planner's settings (planner_label).
+/// The label of a planner's settings: planner_label, then what departs from the library's
+/// defaults (GraphPlannerConfig): "-D<hops>" for other direct hops, "-P<patience>" for another
+/// patience, "-n" when a stalled waypoint gives way to the next one rather than the goal.
 inline std::string planner_label(const GraphPlannerConfig& c) {
-  return planner_label(c.lookahead, c.reach_logit, c.patience);
+  const GraphPlannerConfig defaults;
+  std::string label = planner_label(c.lookahead, c.reach_logit);
+  if (std::max(c.direct_hops, c.lookahead) != std::max(defaults.direct_hops, c.lookahead))
+    label += cat("-D", c.direct_hops);
+  if (c.patience != defaults.patience) label += cat("-P", c.patience);
+  if (c.on_stall != defaults.on_stall) label += "-n";
+  return label;
 }
 
 /// The suffix an evaluation on a goal file adds to its result file's name: "" for the built-in

@@ -59,7 +59,8 @@ TEST_CASE("GraphPlanner: waypoints follow the path and advance when within reach
           "[graph][planner]") {
   const auto g = line_memory();
   const NearModel model;
-  const gofresh::GraphPlanner planner(g, model);
+  // The path's rule alone: the goal only from the lookahead's hop on, no patience.
+  const gofresh::GraphPlanner planner(g, model, {.direct_hops = 0, .patience = 0});
   auto ep = planner.start(point(27, 0));
   CHECK(ep.goal_node == 9);
   // At node 0: the next node on the path, node 1 (3 units away, not within reach).
@@ -98,6 +99,57 @@ TEST_CASE("GraphPlanner: a lookahead of L hops hands out the node L hops along t
   CHECK(ep.waypoint == -1);
   CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.lookahead = 0}),
                     Catch::Matchers::Contains("lookahead"));
+}
+
+TEST_CASE("GraphPlanner: a goal within direct_hops is handed to the policy", "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  // The default: from 2 hops on, the goal itself.
+  const gofresh::GraphPlanner planner(g, model);
+  auto ep = planner.start(point(27, 0));
+  CHECK(same(planner.goal_for(ep, point(18, 0)), point(21, 0)));  // node 6, 3 hops: a waypoint
+  CHECK(same(planner.goal_for(ep, point(21, 0)), point(27, 0)));  // node 7, 2 hops: the goal
+  CHECK(ep.waypoint == -1);
+  // Farther with a larger direct_hops, and never below the lookahead.
+  const gofresh::GraphPlanner far(g, model, {.direct_hops = 5});
+  auto ep_far = far.start(point(27, 0));
+  CHECK(same(far.goal_for(ep_far, point(12, 0)), point(27, 0)));  // node 4, 5 hops
+  const gofresh::GraphPlanner ahead(g, model, {.lookahead = 3, .direct_hops = 1});
+  auto ep_ahead = ahead.start(point(27, 0));
+  CHECK(same(ahead.goal_for(ep_ahead, point(18, 0)), point(27, 0)));  // 3 hops, the lookahead
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.direct_hops = -1}),
+                    Catch::Matchers::Contains("direct_hops"));
+}
+
+TEST_CASE("GraphPlanner: a waypoint not reached within the patience gives way",
+          "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  // Held at node 0 (3 units from node 1, never within reach): node 1 for 4 steps, then the
+  // episode has stalled, and from then on the goal itself, even where planning would resume.
+  const gofresh::GraphPlanner planner(g, model, {.patience = 4});
+  auto ep = planner.start(point(27, 0));
+  for (int t = 0; t < 4; ++t) CHECK(same(planner.goal_for(ep, point(0, 0)), point(3, 0)));
+  CHECK(same(planner.goal_for(ep, point(0, 0)), point(27, 0)));
+  CHECK(ep.stalls == 1);
+  CHECK(ep.direct);
+  CHECK(same(planner.goal_for(ep, point(3, 0)), point(27, 0)));
+  CHECK(ep.waypoint == -1);
+  // Progress resets the count: a waypoint reached within the patience holds no stall.
+  auto moving = planner.start(point(27, 0));
+  for (int t = 0; t < 12; ++t)
+    (void)planner.goal_for(moving, point(1.5f * static_cast<float>(t), 0));
+  CHECK(moving.stalls == 0);
+  // With kNextWaypoint a stalled waypoint gives way to the next node along the path.
+  const gofresh::GraphPlanner next(
+      g, model, {.patience = 2, .on_stall = gofresh::PlannerStall::kNextWaypoint});
+  auto ep_next = next.start(point(27, 0));
+  for (int t = 0; t < 2; ++t) CHECK(same(next.goal_for(ep_next, point(0, 0)), point(3, 0)));
+  CHECK(same(next.goal_for(ep_next, point(0, 0)), point(6, 0)));
+  CHECK(ep_next.stalls == 1);
+  CHECK_FALSE(ep_next.direct);
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.patience = -1}),
+                    Catch::Matchers::Contains("patience"));
 }
 
 TEST_CASE("GraphPlanner: a goal the graph cannot reach is handed to the policy",

@@ -20,6 +20,12 @@
 
 namespace gofresh {
 
+/// What the planner does when a waypoint is not reached within its patience.
+enum class PlannerStall {
+  kGoal,          ///< hand the policy the goal itself for the rest of the episode
+  kNextWaypoint,  ///< pass the waypoint for the next one along the path
+};
+
 /// GraphPlanner settings.
 struct GraphPlannerConfig {
   /// How a new state finds its node: the argmax of R over the K nodes nearest in embedding
@@ -31,10 +37,15 @@ struct GraphPlannerConfig {
   /// How many hops along the path the waypoint lies: 1 is the next node (the rule of Search on
   /// the Replay Buffer); more hands the policy sub-goals as far as it was trained to reach.
   Index lookahead = 1;
-  /// Steps a waypoint is held before the planner passes it for the next one along the path
-  /// when it is not reached (a node the policy cannot match, or that the reach test never
-  /// accepts, would otherwise hold the episode); 0 holds it until it is reached.
-  Index patience = 0;
+  /// The goal itself once its node is at most this many hops from the state's (0: the
+  /// lookahead): a policy heads for a near goal better than along the path's nodes.
+  Index direct_hops = 2;
+  /// Policy steps a waypoint is held without being reached before the planner gives it up
+  /// (`on_stall`): a waypoint behind a wall corner, one the policy cannot match or one the reach
+  /// test never accepts would otherwise hold the episode; 0 holds it until it is reached. About
+  /// twice the steps an edge spans (tau_reach) suits: the default is the U-maze's (tau_reach 5).
+  Index patience = 10;
+  PlannerStall on_stall = PlannerStall::kGoal;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -45,6 +56,8 @@ struct GraphPlannerConfig {
                     cat("GraphPlannerConfig: reach_logit must be finite, got ", reach_logit));
     GOFRESH_EXPECTS(lookahead >= 1,
                     cat("GraphPlannerConfig: lookahead must be >= 1, got ", lookahead));
+    GOFRESH_EXPECTS(direct_hops >= 0,
+                    cat("GraphPlannerConfig: direct_hops must be >= 0, got ", direct_hops));
     GOFRESH_EXPECTS(patience >= 0,
                     cat("GraphPlannerConfig: patience must be >= 0, got ", patience));
   }
@@ -58,21 +71,29 @@ struct PlannerEpisode {
   Vertex waypoint = -1;    ///< the node headed for; -1 when heading for the goal itself
   Index replans = 0;       ///< times the waypoint was chosen afresh from the state's node
   Index held = 0;          ///< steps the current waypoint has been held
-  Index skips = 0;         ///< waypoints passed for want of patience
+  Index stalls = 0;        ///< waypoints given up for want of patience
+  bool direct = false;     ///< the planner gave up: the goal itself from now on
 };
 
 /// Chooses, at each step of an episode, the goal to condition a goal-conditioned policy on:
 /// a node of the graph memory on the shortest path to the goal, or the goal itself once it is
 /// near.
 ///
-/// The rule, for a state s and the episode's goal g with g_node = NN_in(g), and L = `lookahead`:
-/// - if R(s -> g) exceeds `reach_logit`, or NN_out(s) is at most L hops from g_node, or g_node
-///   cannot be reached from NN_out(s) in the graph: the goal itself (the policy on its own);
+/// The rule, for a state s and the episode's goal g with g_node = NN_in(g), L = `lookahead` and
+/// D = max(L, `direct_hops`):
+/// - once the episode has stalled (below), or if R(s -> g) exceeds `reach_logit`, or NN_out(s)
+///   is at most D hops from g_node, or g_node cannot be reached from NN_out(s) in the graph: the
+///   goal itself (the policy on its own);
 /// - otherwise the episode's waypoint, chosen as the node L hops along the shortest path from
 ///   NN_out(s) to g_node (L = 1: the next node), and chosen afresh when the state's node is
 ///   already closer to the goal than the waypoint (the policy overshot, or was pushed back); a
 ///   waypoint within reach (R(s -> waypoint) > `reach_logit`) is passed for the node L hops
-///   beyond it, and a waypoint that reaches g_node hands over to the goal.
+///   beyond it, and a waypoint that reaches g_node hands over to the goal;
+/// - a waypoint held for `patience` steps without being reached stalls the episode: the goal
+///   itself from then on (or, with PlannerStall::kNextWaypoint, the next waypoint). A policy
+///   that drives into a wall corner toward a waypoint the RNet judged reachable from the other
+///   side would otherwise stay there; heading for the goal, it gets only what it gets without
+///   the planner.
 ///
 /// It keeps per-episode state (PlannerEpisode: the waypoint), not a stateless query: nearest
 /// nodes of consecutive states flicker between neighbouring nodes, and a waypoint chosen afresh
@@ -159,9 +180,11 @@ class GraphPlanner {
   Vector<float> target(PlannerEpisode& ep, const Eigen::MatrixBase<Derived>& e,
                        typename NodeChooser<M>::Scratch& scratch) const {
     const auto& paths = graph_->paths;
+    if (ep.direct) return ep.goal;
     const Vertex here = node_of(e, Direction::kOut, scratch);
     const Vertex g = ep.goal_node;
-    if (!paths.reachable(here, g) || paths.hops(here, g) <= config_.lookahead ||
+    const Index direct = std::max(config_.lookahead, config_.direct_hops);
+    if (!paths.reachable(here, g) || paths.hops(here, g) <= direct ||
         within_reach(e, ep.goal_emb)) {
       ep.waypoint = -1;
       return ep.goal;
@@ -180,10 +203,15 @@ class GraphPlanner {
     while (ep.waypoint != g && within_reach(e, graph_->graph.node(ep.waypoint).embedding))
       ep.waypoint = ahead(ep.waypoint);
     ep.held = ep.waypoint == before ? ep.held + 1 : 0;
-    if (config_.patience > 0 && ep.held > config_.patience && ep.waypoint != g) {
-      ep.waypoint = ahead(ep.waypoint);
+    if (config_.patience > 0 && ep.held >= config_.patience && ep.waypoint != g) {
+      ++ep.stalls;
       ep.held = 0;
-      ++ep.skips;
+      if (config_.on_stall == PlannerStall::kGoal) {
+        ep.direct = true;
+        ep.waypoint = -1;
+        return ep.goal;
+      }
+      ep.waypoint = ahead(ep.waypoint);
     }
     if (ep.waypoint == g) {
       ep.waypoint = -1;
