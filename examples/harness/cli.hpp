@@ -202,9 +202,21 @@ class StageLock {
 /// holds rather than by its path.
 /// @throws IoError naming the file when it cannot be read.
 inline std::string file_digest(const std::filesystem::path& path) {
-  const std::string bytes = read_file(path);
-  const std::uint32_t a = crc32(bytes);
-  const std::uint32_t b = crc32(bytes, a ^ 0x9e3779b9U);
+  expect_regular_file(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(cat(path.string(), ": cannot open for reading"));
+  // Streamed, so that a large file is never held whole: two CRCs of different seeds, the second
+  // over the bytes and the first's final value.
+  std::uint32_t a = 0, b = 0x9e3779b9U;
+  std::string chunk(1 << 20, '\0');
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    a = crc32(chunk.data(), got, a);
+    b = crc32(chunk.data(), got, b);
+  }
+  if (in.bad()) throw IoError(cat(path.string(), ": read failed"));
+  b = crc32(std::string_view(reinterpret_cast<const char*>(&a), sizeof a), b);
   char digest[17];
   std::snprintf(digest, sizeof digest, "%08x%08x", a, b);
   return digest;

@@ -1,5 +1,6 @@
-// Comparing result files of the example pipelines: a table of final-state success per goal
-// group and method (averaged over seeds), and the same as an SVG bar chart.
+// Reading the result files of the example pipelines (results.json, metrics.jsonl) and comparing
+// them: a table of final-state success per goal group and method (averaged over seeds), and the
+// same as an SVG bar chart.
 #pragma once
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -180,6 +182,28 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
     m.anytime = sum / static_cast<double>(anytime[m.method].size());
   }
   return out;
+}
+
+/// The lines of a metrics.jsonl file of the epochs before `epochs` (a resumed run keeps them).
+/// @throws IoError naming the file and line of a line that is not a JSON object with an
+/// integer "epoch".
+inline std::vector<std::string> read_metric_lines(const std::filesystem::path& path, Index epochs) {
+  std::vector<std::string> lines;
+  if (!std::filesystem::exists(path)) return lines;
+  std::istringstream in(read_file(path));
+  Index number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++number;
+    if (line.empty()) continue;
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    const auto epoch = j.is_object() ? j.find("epoch") : j.end();
+    if (j.is_discarded() || !j.is_object() || epoch == j.end() || !epoch->is_number_integer())
+      throw IoError(cat(path.string(), ":", number,
+                        ": not a metrics line (a JSON object with an integer \"epoch\"); "
+                        "remove the file to resume without the losses of earlier epochs"));
+    if (epoch->get<Index>() < epochs) lines.push_back(line);
+  }
+  return lines;
 }
 
 /// Groups in display order: the groups of the first method, then "all".

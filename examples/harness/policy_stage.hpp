@@ -29,6 +29,7 @@
 #include <gofresh/rl/sac.hpp>
 
 #include "cli.hpp"
+#include "compare.hpp"
 
 namespace gofresh::examples {
 
@@ -234,28 +235,6 @@ inline json training_part(json key) {
   if (auto c = key.find("config"); c != key.end() && c->is_object()) c->erase("eval_goals");
   if (auto s = key.find("settings"); s != key.end() && s->is_object()) s->erase("eval_episodes");
   return key;
-}
-
-/// The lines of a metrics.jsonl file of the epochs before `epochs` (a resumed run keeps them).
-/// @throws IoError naming the file and line of a line that is not a JSON object with an
-/// integer "epoch".
-inline std::vector<std::string> read_metric_lines(const fs::path& path, Index epochs) {
-  std::vector<std::string> lines;
-  if (!fs::exists(path)) return lines;
-  std::istringstream in(read_file(path));
-  Index number = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++number;
-    if (line.empty()) continue;
-    const json j = json::parse(line, nullptr, false);
-    const auto epoch = j.is_object() ? j.find("epoch") : j.end();
-    if (j.is_discarded() || !j.is_object() || epoch == j.end() || !epoch->is_number_integer())
-      throw IoError(cat(path.string(), ":", number,
-                        ": not a metrics line (a JSON object with an integer \"epoch\"); "
-                        "remove the file to resume without the losses of earlier epochs"));
-    if (epoch->get<Index>() < epochs) lines.push_back(line);
-  }
-  return lines;
 }
 
 /// What the policy stage of one method runs.

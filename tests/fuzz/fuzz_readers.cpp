@@ -1,6 +1,7 @@
-// Fuzz target for the readers of untrusted files: zip / npz, npy and CSV. Any input must either
-// parse or throw gofresh's IoError / std::invalid_argument; anything else (a crash, a sanitizer
-// report, another exception, an allocation the readers did not bound) is a bug.
+// Fuzz target for the readers of untrusted files: zip / npz, npy, OGBench datasets, CSV tables
+// and goal files, and the programs' results.json (through compare) and metrics.jsonl. Any input
+// must either parse or throw gofresh's IoError / std::invalid_argument; anything else (a crash,
+// a sanitizer report, another exception, an allocation the readers did not bound) is a bug.
 //
 // Built with -DGOFRESH_LIBFUZZER and clang's -fsanitize=fuzzer it is a libFuzzer target.
 // Otherwise its own driver runs every file it is given (the regression corpus), then seeded
@@ -9,7 +10,9 @@
 //   fuzz_readers [-runs=N] [-max_total_time=SECONDS] [-seed=S] FILE_OR_DIR...
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/random.hpp>
+#include <gofresh/envs/umaze_goals.hpp>
 #include <gofresh/io/csv.hpp>
+#include <gofresh/io/dataset_files.hpp>
 #include <gofresh/io/npy.hpp>
 #include <gofresh/io/npz.hpp>
 
@@ -22,6 +25,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "harness/compare.hpp"
 
 namespace {
 
@@ -44,11 +49,30 @@ void read_all(std::string_view bytes) {
   });
   expect_clean([&] { (void)gofresh::io::parse_npy(bytes, "fuzz.npy").as_matrix<float>("a"); });
   expect_clean([&] {
+    const auto npz = gofresh::io::parse_npz(bytes, "fuzz.npz");
+    (void)gofresh::io::load_ogbench(npz, "fuzz.npz");
+  });
+  expect_clean([&] {
     const auto table = gofresh::io::parse_csv(std::string(bytes), "fuzz.csv");
     for (gofresh::Index r = 0; r < table.num_rows(); ++r)
       for (gofresh::Index c = 0; c < static_cast<gofresh::Index>(table.header().size()); ++c)
         expect_clean([&] { (void)table.number(r, c); });
   });
+  expect_clean([&] {
+    (void)gofresh::envs::read_umaze_goals(gofresh::io::CsvReader(
+        std::make_unique<std::istringstream>(std::string(bytes)), "fuzz.csv"));
+  });
+  // The programs' own files, read from disk as the programs read them.
+  static const std::filesystem::path dir = [] {
+    auto d = std::filesystem::temp_directory_path() /
+             ("gofresh-fuzz-" + std::to_string(gofresh::current_process_id()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  const auto file = dir / "results.json";
+  gofresh::write_file_atomic(file, bytes);
+  expect_clean([&] { (void)gofresh::examples::summarize_results({file.string()}, "rooms"); });
+  expect_clean([&] { (void)gofresh::examples::read_metric_lines(file, 1000); });
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The regression corpus of hostile input files: every hole found in the readers of untrusted
-// files (zip / npz, npy, CSV) becomes one entry here. make_corpus writes them out, the fuzz
-// driver starts from them, and io_test checks that each is refused with the file named.
+// files (zip / npz, npy, OGBench datasets, CSV) becomes one entry here. make_corpus writes them
+// out, the fuzz driver starts from them, and io_test checks that each is refused with the file
+// named.
 #pragma once
 
 #include <gofresh/io/npy.hpp>
@@ -131,6 +132,18 @@ inline std::string declare_size(std::string zip, std::uint32_t size) {
                                               Matrix<float>(Matrix<float>::Zero(1, 4)), true))}},
                        false)});
   }
+  {
+    // Every episode a single state: no transition to learn from.
+    Matrix<float> term = Matrix<float>::Ones(1, 4);
+    c.push_back({"single-state-episodes.npz",
+                 io::build_zip(
+                     {{"observations.npy", io::serialize_npy(io::NpyArray::from_matrix(
+                                               Matrix<float>(Matrix<float>::Zero(3, 4))))},
+                      {"actions.npy", io::serialize_npy(io::NpyArray::from_matrix(
+                                          Matrix<float>(Matrix<float>::Zero(1, 4))))},
+                      {"terminals.npy", io::serialize_npy(io::NpyArray::from_matrix(term, true))}},
+                     false)});
+  }
   // CSV goal files.
   c.push_back({"no-header.csv", "# only a comment\n\n"});
   c.push_back({"too-many-cells.csv", "x,y\n1,2\n3,4,5\n"});
@@ -140,6 +153,9 @@ inline std::string declare_size(std::string zip, std::uint32_t size) {
   c.push_back({"missing-cell.csv", "x,y\n1\n"});
   c.push_back({"nul-bytes.csv", std::string("x,y\n1,\0\n", 8)});
   c.push_back({"binary.csv", detail::small_dataset(true)});
+  c.push_back({"cr-only-bad-cell.csv", "x,y\r1,2\r3,four\r"});
+  c.push_back({"bom-wall-goal.csv", "\xEF\xBB\xBFx,y\r\n12,-5\r\n"});
+  c.push_back({"huge-cell.csv", "x,y\n1," + std::string(1 << 20, '9') + "x\n"});
   return c;
 }
 

@@ -22,6 +22,15 @@ TEST_CASE("hostile corpus: every file is refused with its name, nothing crashes"
       CHECK_THROWS_WITH(gofresh::io::load_dataset(path), Contains(input.name));
     else
       CHECK_THROWS_WITH(gofresh::envs::read_umaze_goals(path), Contains(input.name));
+    // Messages quote what is wrong, never a whole file or cell.
+    try {
+      if (path.extension() == ".npz")
+        (void)gofresh::io::load_dataset(path);
+      else
+        (void)gofresh::envs::read_umaze_goals(path);
+    } catch (const std::exception& e) {
+      CHECK(std::string(e.what()).size() < 400);
+    }
   }
 }
 

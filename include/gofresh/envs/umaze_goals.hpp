@@ -72,28 +72,38 @@ class UMazeGoalEnv {
 
 static_assert(GoalEnvironment<UMazeGoalEnv>);
 
-/// Reads maze goals from a CSV file with a header row and columns `x`, `y` and optionally
-/// `ori` (radians, 0 when absent); other columns are ignored. Each goal's room follows from
-/// its position.
+/// Reads maze goals from CSV rows with a header and columns `x`, `y` and optionally `ori`
+/// (radians, 0 when absent); other columns are ignored. Each goal's room follows from its
+/// position. `rows`, when known, sizes the result.
 /// @throws IoError naming the file, line and column of a missing or bad value, or a goal
 /// outside the maze's free space.
-[[nodiscard]] inline std::vector<MazeGoal> read_umaze_goals(const std::filesystem::path& path) {
-  io::CsvReader csv = io::CsvReader::open(path);
+[[nodiscard]] inline std::vector<MazeGoal> read_umaze_goals(io::CsvReader csv, Index rows = 0) {
+  const std::string& path = csv.source();
   const Index cx = csv.column("x");
   const Index cy = csv.column("y");
   const Index co = csv.find_column("ori");
   std::vector<MazeGoal> goals;
+  goals.reserve(static_cast<std::size_t>(rows));
   while (csv.next()) {
     const double x = csv.number(cx);
     const double y = csv.number(cy);
     const double ori = co >= 0 ? csv.number(co) : 0.0;
     if (!UMaze::is_valid(x, y))
-      throw IoError(cat(path.string(), ":", csv.line(), ": goal at (", x, ", ", y,
+      throw IoError(cat(path, ":", csv.line(), ": goal at (", x, ", ", y,
                         ") is not a valid position in the maze"));
     goals.push_back({{x, y, ori}, UMaze::room_of(x, y)});
   }
-  if (goals.empty()) throw IoError(cat(path.string(), ": no goals"));
+  if (goals.empty()) throw IoError(cat(path, ": no goals"));
   return goals;
+}
+
+/// Reads maze goals from a CSV file (see the overload above).
+/// @throws IoError naming the file, line and column of a missing or bad value, or a goal
+/// outside the maze's free space.
+[[nodiscard]] inline std::vector<MazeGoal> read_umaze_goals(const std::filesystem::path& path) {
+  // Counted first, so that the goals take their own size and no more (a growing vector peaks
+  // at one and a half times it).
+  return read_umaze_goals(io::CsvReader::open(path), io::CsvReader::count_rows(path));
 }
 
 }  // namespace gofresh::envs

@@ -113,6 +113,15 @@ class CsvReader : public detail::CsvHeader {
     return CsvReader(std::move(in), path.string());
   }
 
+  /// The number of rows of a CSV file, read without keeping them (to size what holds them).
+  /// @throws IoError as open() and next() do.
+  [[nodiscard]] static Index count_rows(const std::filesystem::path& path) {
+    CsvReader csv = open(path);
+    Index rows = 0;
+    while (csv.next()) ++rows;
+    return rows;
+  }
+
   /// Moves to the next row; false at the end of the source.
   /// @throws IoError for a row with more cells than the header, or a read error.
   bool next() {

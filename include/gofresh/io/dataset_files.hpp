@@ -169,13 +169,12 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
   }
 }
 
-/// Loads an OGBench `.npz` (layout 2, either form). Episodes of a single state (two terminals
+/// Loads an OGBench `.npz` (layout 2, either form) from its parsed arrays; `file` names it in
+/// messages. Episodes of a single state (two terminals
 /// in a row), which hold no transition, are skipped, as OGBench's loader yields no transition
 /// from them.
 /// @throws IoError naming the file and entry at fault.
-[[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path) {
-  const Npz npz = read_npz(path);
-  const std::string file = path.string();
+[[nodiscard]] inline EpisodeDataset load_ogbench(const Npz& npz, const std::string& file) {
   const NpyArray& obs_a = npz.at("observations", {-1, -1});
   const Index n = obs_a.shape[0];
   const Index d = obs_a.shape[1];
@@ -257,6 +256,12 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
   } catch (const std::invalid_argument& error) {
     throw IoError(cat(file, ": ", error.what()));
   }
+}
+
+/// Loads an OGBench `.npz` file (layout 2, either form); see the overload above.
+/// @throws IoError naming the file and entry at fault.
+[[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path) {
+  return load_ogbench(read_npz(path), path.string());
 }
 
 /// How save_ogbench writes a dataset.

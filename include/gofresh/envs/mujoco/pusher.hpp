@@ -236,6 +236,7 @@ static_assert(GoalEnvironmentWithMetrics<PusherGoalEnv>);
   std::array<Index, 4> cols{};
   for (std::size_t c = 0; c < 4; ++c) cols[c] = csv.column(kColumns[c]);
   std::vector<PusherGoalEnv::Goal> goals;
+  goals.reserve(static_cast<std::size_t>(io::CsvReader::count_rows(path)));  // no growth peak
   while (csv.next()) {
     PusherGoalEnv::Goal g{};
     for (std::size_t c = 0; c < 4; ++c) {
