@@ -5,7 +5,7 @@
 //   * a 256 x 256 ReLU MLP at batch 2048 (SAC's trunk: input 38 = obs 16 + goal 16 + action 6,
 //     output 1), float.
 // Each reports samples/s. benchmarks/torch_nn_bench.py times the same networks and steps in
-// PyTorch for comparison; results for this machine are in README.md.
+// PyTorch for comparison; results for this machine are in benchmarks/README.md.
 #include <benchmark/benchmark.h>
 
 #include <gofresh/core/parallel.hpp>

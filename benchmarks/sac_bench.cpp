@@ -14,7 +14,8 @@
 //
 // benchmarks/torch_sac_bench.py times the same networks and update in PyTorch 1.13 on CPU
 // (Debian's python3-torch with libopenblas0-openmp). Measured on the 2-core development
-// machine, 2 threads, GOFRESH_NATIVE=ON, in an early version (the README has today's numbers):
+// machine, 2 threads, GOFRESH_NATIVE=ON, in an early version (benchmarks/README.md has today's
+// numbers):
 //   batch 256:  gofresh 217 updates/s, PyTorch 81 updates/s (2.7x);
 //   batch 2048: gofresh 22-24 updates/s, PyTorch 15.2 updates/s (1.5x).
 // At batch 2048 an update is about 4.9 GFLOP of matrix products (about 115 GFLOP/s here, with

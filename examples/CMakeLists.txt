@@ -187,7 +187,7 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_expect_error(example_generate_dataset_bad_args "episodes"
     $<TARGET_FILE:generate_dataset> --episodes 0 --out ${_work}/never)
 
-  # Files and failures: nothing silently wrong, nothing lost (README, "Files and failures").
+  # Files and failures: nothing silently wrong, nothing lost (README.md, "Files and failures").
   add_test(NAME example_umaze_edited_goals COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:umaze>
     -DWORK=${_work}/edited_goals -P ${PROJECT_SOURCE_DIR}/tests/support/edited_goals.cmake)
   add_test(NAME example_umaze_eval_only_writes_nothing COMMAND ${CMAKE_COMMAND}
@@ -221,16 +221,23 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_expect_error(example_umaze_diverged
     "diverged .*Likely causes: SAC's learning rate \\(1e\\+30, --sac-lr\\)"
     $<TARGET_FILE:umaze> --preset tiny --sac-lr 1e30 --out ${_work}/diverged)
-  foreach(size "--episodes;2000000000" "--length;2000000000" "--batch-size;1048576"
-      "--threads;300")
-    list(GET size 0 option)
-    string(REPLACE "--" "" name ${option})
+  # ulimit -v stands in for a small machine; AddressSanitizer cannot start under it (its
+  # shadow memory is a reservation of terabytes), so there only the sizes that no machine holds
+  # are tried, against the physical memory.
+  set(_huge_sizes "--episodes=2000000000" "--length=2000000000")
+  set(_small_machine "")
+  if(NOT GOFRESH_SANITIZE)
+    list(APPEND _huge_sizes "--batch-size=1048576" "--threads=300")
+    set(_small_machine "ulimit -v 3000000 && ")
+  endif()
+  foreach(size IN LISTS _huge_sizes)
+    string(REGEX REPLACE "^--([a-z-]+)=.*" "\\1" name ${size})
     gofresh_expect_error(example_umaze_huge_${name} "needs about [0-9.e+]+ GB of memory"
-      sh -c "ulimit -v 3000000 && exec \"$0\" \"$@\"" $<TARGET_FILE:umaze> --preset tiny
+      sh -c "${_small_machine}exec \"$0\" \"$@\"" $<TARGET_FILE:umaze> --preset tiny
       ${size} --out ${_work}/huge_${name})
   endforeach()
   gofresh_expect_error(example_generate_dataset_huge "needs about [0-9.e+]+ GB of memory"
-    sh -c "ulimit -v 3000000 && exec \"$0\" \"$@\"" $<TARGET_FILE:generate_dataset>
+    sh -c "${_small_machine}exec \"$0\" \"$@\"" $<TARGET_FILE:generate_dataset>
     --env umaze --episodes 2000000000 --out ${_work}/huge_generate)
   # A second run of other settings keeps the first's results.
   gofresh_expect_error(example_umaze_tiny_other_settings

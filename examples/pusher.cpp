@@ -25,8 +25,9 @@ using gofresh::examples::Method;
 using gofresh::examples::Preset;
 using nlohmann::json;
 
-// paper: the reference's pusher settings (gofresh-reference.md section 3.3). small: a tenth of
-// the dataset and 200k updates at batch 256. tiny: a smoke run.
+// paper: the reference's pusher settings (conf/exp/pusher_ours.yaml and pusher_baseline.yaml of
+// facebookresearch/go-fresh). small: a tenth of the dataset and 200k updates at batch 256. tiny: a
+// smoke run.
 Preset preset(const std::string& name) {
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
   if (name == "paper")
@@ -90,7 +91,8 @@ int main(int argc, char** argv) {
       .rnet = gofresh::mujoco::pusher_rnet_config(),
       .tau_reach = 10,
       .preset = preset,
-      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      // The reference's "ours" and "baseline" settings (conf/exp/pusher_ours.yaml and
+      // pusher_baseline.yaml of facebookresearch/go-fresh).
       .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 1e-4, .lr = 5e-4},
                 .ours = {.reward_scale = 0.01, .rnet_weight = 100.0},
                 .baseline_sac = {.gamma = 0.99, .alpha = 0.005, .lr = 1e-4},

@@ -41,7 +41,7 @@ using gofresh::examples::Method;
 using gofresh::examples::Preset;
 using nlohmann::json;
 
-// The settings that measured best on the U-maze (README, "Results on the U-maze"), where they
+// The settings that measured best on the U-maze (examples/README.md), where they
 // depart from the reference's.
 Preset with_best_settings(Preset p) {
   // The RNet term spread over the last units before the goal (sigmoid(logit / 4)) and weighted
@@ -196,7 +196,8 @@ int main(int argc, char** argv) {
       .rnet = gofresh::envs::umaze_rnet_config(),
       .tau_reach = 5,
       .preset = preset,
-      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      // The reference's "ours" and "baseline" settings (conf/exp/maze_ours.yaml and
+      // maze_baseline.yaml of facebookresearch/go-fresh).
       .hyper = {.ours_sac = {.gamma = 0.9, .alpha = 0.05, .lr = 3e-4},
                 .ours = {.reward_scale = 0.1, .rnet_weight = 1.0},
                 .baseline_sac = {.gamma = 0.99, .alpha = 0.01, .lr = 1e-4},

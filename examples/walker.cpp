@@ -25,9 +25,9 @@ namespace {
 using gofresh::examples::Preset;
 using nlohmann::json;
 
-// paper: the reference's walker settings (gofresh-reference.md section 3.3) on 10,000
-// collected episodes in place of ExORL's 10M steps. small: 200 episodes and 100k updates at
-// batch 256. tiny: a smoke run.
+// paper: the reference's walker settings (conf/exp/walker_ours.yaml and walker_baseline.yaml of
+// facebookresearch/go-fresh) on 10,000 collected episodes in place of ExORL's 10M steps. small: 200
+// episodes and 100k updates at batch 256. tiny: a smoke run.
 Preset preset(const std::string& name) {
   if (name == "paper")
     return {10000,
@@ -98,7 +98,8 @@ int main(int argc, char** argv) {
       .rnet = gofresh::mujoco::walker_rnet_config(),
       .tau_reach = 2,
       .preset = preset,
-      // The reference's "ours" and "baseline" settings (gofresh-reference.md section 3.3).
+      // The reference's "ours" and "baseline" settings (conf/exp/walker_ours.yaml and
+      // walker_baseline.yaml of facebookresearch/go-fresh).
       .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 0.01, .lr = 3e-4},
                 .ours = {.reward_scale = 0.5, .rnet_weight = 1.0},
                 .baseline_sac = {.gamma = 0.99, .alpha = 0.001, .lr = 1e-4},

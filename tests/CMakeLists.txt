@@ -114,6 +114,22 @@ function(gofresh_add_compile_fail_test name source)
   set_tests_properties(${name}_pass ${name}_fail PROPERTIES RESOURCE_LOCK cmake_build)
 endfunction()
 
+# The same with several failing cases, GOFRESH_COMPILE_FAIL = 1 .. count, each its own test.
+function(gofresh_add_compile_fail_cases name source count)
+  add_library(${name}_pass OBJECT EXCLUDE_FROM_ALL ${source})
+  target_link_libraries(${name}_pass PRIVATE gofresh)
+  add_test(NAME ${name}_pass COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_pass)
+  set_tests_properties(${name}_pass PROPERTIES RESOURCE_LOCK cmake_build)
+  foreach(case RANGE 1 ${count})
+    add_library(${name}_fail${case} OBJECT EXCLUDE_FROM_ALL ${source})
+    target_link_libraries(${name}_fail${case} PRIVATE gofresh)
+    target_compile_definitions(${name}_fail${case} PRIVATE GOFRESH_COMPILE_FAIL=${case})
+    add_test(NAME ${name}_fail${case}
+      COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_fail${case})
+    set_tests_properties(${name}_fail${case} PROPERTIES WILL_FAIL TRUE RESOURCE_LOCK cmake_build)
+  endforeach()
+endfunction()
+
 gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
 gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
 gofresh_add_compile_fail_test(actor_concept compile_fail/actor_concept.cpp)
@@ -121,6 +137,8 @@ gofresh_add_compile_fail_test(fast_reachability_hooks compile_fail/fast_reachabi
 gofresh_add_compile_fail_test(graph_storage_concept compile_fail/graph_storage_concept.cpp)
 gofresh_add_compile_fail_test(relabeler_concept compile_fail/relabeler_concept.cpp)
 gofresh_add_compile_fail_test(goal_environment_concept compile_fail/goal_environment_concept.cpp)
+gofresh_add_compile_fail_test(model_scalar compile_fail/model_scalar.cpp)
+gofresh_add_compile_fail_cases(temporaries compile_fail/temporaries.cpp 3)
 
 # Every public header compiles on its own.
 if(NOT GOFRESH_SANITIZE)

@@ -453,6 +453,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
       final_planned = evaluation_record(r, true, trainer.epoch());
     };
     if (run.eval_only) {
+      final_planned = json();  // this evaluation's own, if any
       if (trainer.epoch() == 0) {
         std::vector<std::string> differ;
         if (!checkpoint_key.is_null())

@@ -25,6 +25,8 @@ static_assert(gofresh::GraphStorage<StorageArchetype>);
 static_assert(!gofresh::MutableGraphStorage<StorageArchetype>);
 static_assert(gofresh::MutableGraphStorage<AdjacencyList>);
 static_assert(gofresh::GraphStorage<CSRGraph>);
+static_assert(gofresh::check_graph_storage<CSRGraph>());
+static_assert(gofresh::check_graph_storage<StorageArchetype>());
 static_assert(!gofresh::MutableGraphStorage<CSRGraph>);
 
 // The user-side generic algorithm the concept is for: collect all edges by traversal.

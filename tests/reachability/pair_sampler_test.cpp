@@ -119,8 +119,8 @@ TEST_CASE("PairSampler: impossible configurations are rejected", "[reachability]
   CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 0}), Catch::Matchers::Contains("tau_reach"));
   CHECK_THROWS_WITH(PairSampler(data, {.tau_reach = 1, .neg_ratio = 1.5}),
                     Catch::Matchers::Contains("neg_ratio"));
-  CHECK_THROWS_WITH(PairSampler(EpisodeDataset(2, 1), {.tau_reach = 1}),
-                    Catch::Matchers::Contains("no episodes"));
+  const EpisodeDataset empty(2, 1);
+  CHECK_THROWS_WITH(PairSampler(empty, {.tau_reach = 1}), Catch::Matchers::Contains("no episodes"));
   const PairSampler no_val(data, {.tau_reach = 1, .valid_ratio = 0});
   gofresh::Rng rng(0);
   CHECK_THROWS_WITH(no_val.sample(rng, Split::kValidation),

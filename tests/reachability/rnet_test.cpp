@@ -34,6 +34,8 @@ struct ReachabilityArchetype {
   }
 };
 static_assert(gofresh::ReachabilityModel<ReachabilityArchetype>);
+static_assert(gofresh::check_reachability_model<ReachabilityArchetype>());
+static_assert(gofresh::check_reachability_model<gofresh::FoldedRNet<double>>());
 static_assert(!gofresh::FastReachabilityModel<ReachabilityArchetype>);
 
 // Trains a few steps so BatchNorm statistics and weights are away from their initial values.

@@ -65,6 +65,7 @@ static_assert(gofresh::Critic<gofresh::TwinCritic<double>>);
 static_assert(!gofresh::Actor<gofresh::TwinCritic<float>>);
 static_assert(!gofresh::Critic<gofresh::GaussianActor<float>>);
 static_assert(gofresh::GoalEnvironment<gofresh::test::LineWorld>);
+static_assert(gofresh::check_goal_environment<gofresh::test::LineWorld>());
 static_assert(gofresh::OfflineAgent<gofresh::SAC<ActorArchetype, CriticArchetype>>);
 static_assert(
     gofresh::OfflineAgent<gofresh::SAC<gofresh::GaussianActor<float>, gofresh::TwinCritic<float>>>);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace gofresh {
@@ -33,6 +34,13 @@ namespace detail {
 }
 
 }  // namespace detail
+/// Whether any of the deduced argument types `Args` (of forwarding references) is a temporary.
+/// Classes that keep pointers to their constructor's arguments declare a deleted constructor
+/// template constrained by it, so that passing a temporary, which would dangle, does not
+/// compile.
+template <class... Args>
+concept AnyTemporary = (!std::is_lvalue_reference_v<Args> || ...);
+
 }  // namespace gofresh
 
 /// Checks a precondition on user input in every build type.

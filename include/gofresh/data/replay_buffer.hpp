@@ -44,7 +44,11 @@ struct TransitionBatch {
 /// Fixed-capacity buffer of goal-conditioned transitions over an EpisodeDataset.
 class ReplayBuffer {
  public:
+  /// @pre `data` outlives the buffer, whose slots index into it (a temporary does not compile).
   /// @throws std::invalid_argument for a non-positive capacity or action size.
+  template <class D>
+  requires AnyTemporary<D> ReplayBuffer(D&&, Index)
+  = delete;
   ReplayBuffer(const EpisodeDataset& data, Index capacity)
       : data_(&data),
         capacity_(capacity),

@@ -19,11 +19,9 @@ enum class NodeOverflow {
   kStop,
 };
 
-/// The default of GraphBuilderConfig::nearest_candidates. On the U-maze (paper-size data and
-/// RNet budget, seeds 0-4; a tenth of the data with a fifth of the RNet budget, seeds 0-7)
-/// K = 2 gives no edge between rooms that a wall separates. Over all nodes (the paper's rule)
-/// 0.08% (paper size, seed 2) to 3% (a tenth, seed 1) of the states get a nearest node more
-/// than 6 units away, and K = 8 still leaves 0.02% to 0.15%.
+/// The default of GraphBuilderConfig::nearest_candidates: two candidates keep a directed choice
+/// while leaving out the far nodes a comparator confuses with near ones (examples/README.md, "The
+/// graph memory", has the measurements).
 inline constexpr Index kDefaultNearestCandidates = 2;
 
 /// Graph construction settings. Defaults scan every state and every transition (the

@@ -25,6 +25,34 @@ concept GraphStorage = requires(const G& g, Vertex u) {
   { g.has_edge(u, u) } -> std::convertible_to<bool>;
 };
 
+/// Checks `G` against GraphStorage one requirement at a time, each failure a static_assert
+/// that names what is missing; true when all hold.
+template <class G>
+constexpr bool check_graph_storage() {
+  static_assert(
+      requires(const G& g) {
+        { g.num_vertices() } -> std::convertible_to<Vertex>;
+      },
+      "GraphStorage: num_vertices() must be a const member function returning a Vertex count");
+  static_assert(
+      requires(const G& g) {
+        { g.num_edges() } -> std::convertible_to<std::int64_t>;
+      },
+      "GraphStorage: num_edges() must be a const member function returning an edge count");
+  static_assert(
+      requires(const G& g, Vertex u) {
+        { g.out_edges(u) } -> std::convertible_to<std::span<const Vertex>>;
+      },
+      "GraphStorage: out_edges(u) must be a const member function returning the sorted heads "
+      "as std::span<const Vertex>");
+  static_assert(
+      requires(const G& g, Vertex u) {
+        { g.has_edge(u, u) } -> std::convertible_to<bool>;
+      },
+      "GraphStorage: has_edge(u, v) must be a const member function returning bool");
+  return GraphStorage<G>;
+}
+
 /// A GraphStorage that can grow.
 ///
 /// Semantic requirements: `add_vertex()` returns the next dense id; `add_edge(u, v)` inserts

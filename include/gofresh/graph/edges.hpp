@@ -1,6 +1,7 @@
 /// @file
 /// Edges of the graph memory: from dataset transitions, with the transitions behind each
-/// (reference section 2.8), and the connection of its components (section 2.9).
+/// (go_fresh/rnet/memory.py, RNetMemory.compute_edges, in the authors' facebookresearch/go-fresh),
+/// and the connection of its components (RNetMemory.connect_graph).
 #pragma once
 
 #include <algorithm>

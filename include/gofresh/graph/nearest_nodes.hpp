@@ -1,6 +1,7 @@
 /// @file
 /// NN_out and NN_in of every dataset state: the nodes a state reaches and is reached from
-/// (reference section 2.7), optionally among its nearest embeddings.
+/// (RNetMemory.compute_NN in go_fresh/rnet/memory.py of facebookresearch/go-fresh),
+/// optionally among its nearest embeddings.
 #pragma once
 
 #include <algorithm>
@@ -135,13 +136,10 @@ class NodeChooser {
 /// With `candidates` = K > 0 the argmax runs over the K nodes nearest to the state in
 /// embedding space only (all nodes at the K-th distance included; see NodeChooser). A
 /// comparator is free to be non-metric, and a trained one can score some far-apart pairs as
-/// reachable: on the paper's U-maze data, up to 0.1% of the states get a nearest node out of
-/// reach (more than 6 units away, mostly in another room: "the same spot of another room with
-/// a similar heading", with logits of 1 to 3), and each such assignment becomes a shortcut edge
-/// through a wall. Such nodes are rarely among the state's nearest embeddings: over all
-/// candidates seed 2 of that data has 7,867 of its 10 M states out of reach, with K = 8 2,072,
-/// with K = 1 to 4 none. K = 1 is the nearest embedding alone (NN_in then equals NN_out);
-/// K = 2 keeps a directed choice between the two nearest.
+/// reachable ("the same spot of another room with a similar heading"); each such assignment
+/// becomes a shortcut edge through a wall. Such nodes are rarely among the state's nearest
+/// embeddings (examples/README.md, "The graph memory"). K = 1 is the nearest embedding alone
+/// (NN_in then equals NN_out); K = 2 keeps a directed choice between the two nearest.
 template <ReachabilityModel M>
 [[nodiscard]] NearestNodes nearest_nodes(const M& model, const Matrix<typename M::scalar_type>& emb,
                                          const Matrix<typename M::scalar_type>& nodes,

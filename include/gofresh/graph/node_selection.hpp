@@ -1,6 +1,6 @@
 /// @file
 /// Node selection, the first stage of the graph memory: the dataset states that become nodes
-/// (paper Algorithm 1; reference section 2.6).
+/// (paper Algorithm 1; RNetMemory.build in go_fresh/rnet/memory.py of facebookresearch/go-fresh).
 #pragma once
 
 #include <algorithm>

@@ -112,13 +112,18 @@ class GraphPlanner {
   using S = typename M::scalar_type;
   using memory_type = BasicReachabilityGraph<Storage>;
 
-  /// The graph and the model must outlive the planner.
+  /// @pre the graph and the model outlive the planner, which keeps pointers to them (a
+  /// temporary does not compile).
   /// @throws std::invalid_argument for a bad config or an empty graph.
   GraphPlanner(const memory_type& graph, const M& model, GraphPlannerConfig config = {})
       : graph_(&graph),
         model_(&model),
         config_((config.validate(), config)),
         chooser_(model, graph.node_embeddings().template cast<S>(), config.nearest_candidates) {}
+
+  template <class G, class Mo>
+  requires AnyTemporary<G, Mo> GraphPlanner(G&&, Mo&&, GraphPlannerConfig = {})
+  = delete;
 
   [[nodiscard]] const GraphPlannerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const memory_type& graph() const noexcept { return *graph_; }
@@ -233,6 +238,10 @@ class GraphPlanner {
 template <ReachabilityModel M, GraphStorage Storage, class Policy>
 class PlannedPolicy {
  public:
+  /// @pre `planner` outlives the policy (a temporary does not compile).
+  template <class P>
+  requires AnyTemporary<P> PlannedPolicy(P&&, Policy)
+  = delete;
   PlannedPolicy(const GraphPlanner<M, Storage>& planner, Policy policy)
       : planner_(&planner), policy_(std::move(policy)) {}
 

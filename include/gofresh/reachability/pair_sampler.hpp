@@ -13,7 +13,8 @@
 
 namespace gofresh {
 
-/// How pairs are drawn; defaults are the reference's (its section 2.2) with the maze's
+/// How pairs are drawn; defaults are the reference's (go_fresh/rnet/dataset.py of
+/// facebookresearch/go-fresh) with the maze's
 /// tau_reach = 5.
 struct PairSamplerConfig {
   Index tau_reach = 5;         ///< "reachable" means within this many environment steps
@@ -58,12 +59,17 @@ struct StatePair {
 /// 5. undirected only: the pair is swapped with probability 1/2.
 ///
 /// Differences from the reference, on purpose: its episode draw never picks the last episode
-/// of a split (an off-by-one, its section 6); here every episode can be drawn. Its in-episode
-/// negative is found by rejection; here it is drawn directly from the same uniform distribution.
+/// of a split (an off-by-one in go_fresh/rnet/dataset.py); here every episode can be drawn. Its
+/// in-episode negative is found by rejection; here it is drawn directly from the same uniform
+/// distribution.
 class PairSampler {
  public:
+  /// @pre `data` outlives the sampler (a temporary does not compile).
   /// @throws std::invalid_argument for bad ratios, tau_reach < 1, a split without episodes, or
   /// an episode too short to have a negative for every state.
+  template <class D>
+  requires AnyTemporary<D> PairSampler(D&&, PairSamplerConfig)
+  = delete;
   PairSampler(const EpisodeDataset& data, PairSamplerConfig config)
       : data_(&data), config_(config) {
     GOFRESH_EXPECTS(config.tau_reach >= 1,

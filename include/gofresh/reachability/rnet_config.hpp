@@ -7,7 +7,8 @@
 
 namespace gofresh {
 
-/// Architecture of the RNet (paper appendix; reference section 2.3). Each environment's
+/// Architecture of the RNet (paper appendix; go_fresh/rnet/model.py of facebookresearch/go-fresh).
+/// Each environment's
 /// preset lives beside it: envs::umaze_rnet_config(), mujoco::pusher_rnet_config(),
 /// mujoco::walker_rnet_config().
 struct RNetConfig {

@@ -1,5 +1,6 @@
 /// @file
-/// Self-supervised training of the Siamese RNet (reference section 2.4).
+/// Self-supervised training of the Siamese RNet (paper, "Reachability network";
+/// go_fresh/rnet/utils.py of facebookresearch/go-fresh).
 #pragma once
 
 #include <chrono>

@@ -46,7 +46,8 @@ void for_each_slot_batch(const ReplayBuffer& buffer, SlotKind kind, Body&& body)
 /// (`obs_dim x n`, `obs_dim x n`, output `act_dim x n`).
 ///
 /// The reference's version of this step writes into a copy of the buffer and has no effect
-/// (its section 6, bug 1), so its AM runs with uniform negatives; this is the paper's method.
+/// (in go_fresh/replay_buffer_filler.py), so its AM runs with uniform negatives; this is the
+/// paper's method (appendix, Actionable Models baselines re-implementation).
 template <class Policy>
 struct PolicyNegativeActions {
   static constexpr bool kEnabled = true;
@@ -78,7 +79,7 @@ struct PolicyNegativeActions {
 /// `critic(obs, action, goal, q)` at its own state and dataset action, a target lagged by one
 /// epoch. `Critic` is any callable void(const Matrix<float>& obs, const Matrix<float>& action,
 /// const Matrix<float>& goal, RowVector<float>& q). The value is used as is: the reference also
-/// multiplies it by the reward scale (its section 6, bug 2), which is not the method.
+/// multiplies it by the reward scale (go_fresh/replay_buffer_filler.py), which is not the method.
 template <class Critic>
 struct CriticGoalChaining {
   Critic critic;

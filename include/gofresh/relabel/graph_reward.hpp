@@ -1,6 +1,7 @@
 /// @file
 /// The GO-FRESH relabeler: graph and RNet rewards with sub-goal and edge augmentation (paper
-/// section 4 and Algorithm 2; reference section 2.11).
+/// section "Distance function for policy training" and Algorithm 2;
+/// go_fresh/replay_buffer_filler.py of facebookresearch/go-fresh).
 #pragma once
 
 #include <cmath>
@@ -72,6 +73,8 @@ class GoFreshRelabeler {
   using memory_type = BasicReachabilityGraph<Storage>;
 
   /// `embeddings` are the model's embeddings of every dataset state (feat x num_states).
+  /// @pre `data`, `graph`, `model` and `embeddings` outlive the relabeler, which keeps pointers
+  /// to them (a temporary does not compile).
   /// @throws std::invalid_argument if the sizes disagree or the settings are invalid.
   GoFreshRelabeler(const EpisodeDataset& data, const memory_type& graph, const M& model,
                    const Matrix<S>& embeddings, GoFreshConfig config)
@@ -86,6 +89,10 @@ class GoFreshRelabeler {
                     cat("GoFreshConfig: temperature must be > 0, got ", config.temperature));
     GOFRESH_EXPECTS(!data.empty(), "GoFreshRelabeler: the dataset has no episodes");
   }
+
+  template <class D, class G, class Mo, class E>
+  requires AnyTemporary<D, G, Mo, E> GoFreshRelabeler(D&&, G&&, Mo&&, E&&, GoFreshConfig = {})
+  = delete;
 
   [[nodiscard]] const GoFreshConfig& config() const noexcept { return config_; }
 

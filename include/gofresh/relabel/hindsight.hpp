@@ -1,6 +1,7 @@
 /// @file
 /// Hindsight relabeling baselines: HER and HER with uniform negative actions (paper appendix
-/// Algorithm 3; reference section 2.13), and the machinery Actionable Models builds on.
+/// Algorithm 3; go_fresh/replay_buffer_filler.py of facebookresearch/go-fresh), and the machinery
+/// Actionable Models builds on.
 #pragma once
 
 #include <concepts>
@@ -83,7 +84,11 @@ void for_each_field(const HindsightConfig& c, F&& f) {
 template <NegativeActions Negatives, class Chaining>
 class HindsightRelabeler {
  public:
+  /// @pre `data` outlives the relabeler (a temporary does not compile).
   /// @throws std::invalid_argument for an empty dataset.
+  template <class D>
+  requires AnyTemporary<D> HindsightRelabeler(D&&, HindsightConfig, Negatives = {}, Chaining = {})
+  = delete;
   HindsightRelabeler(const EpisodeDataset& data, HindsightConfig config, Negatives negatives = {},
                      Chaining chaining = {})
       : data_(&data),

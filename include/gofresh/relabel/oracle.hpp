@@ -1,6 +1,6 @@
 /// @file
-/// Oracle rewards from an environment's ground-truth distance, for diagnostics (reference
-/// section 2.14).
+/// Oracle rewards from an environment's ground-truth distance, for diagnostics (oracle_reward
+/// in go_fresh/envs/utils.py of facebookresearch/go-fresh).
 #pragma once
 
 #include <type_traits>
@@ -20,7 +20,11 @@ enum class OracleReward { kDense, kSparse };
 template <class Distance>
 class OracleRelabeler {
  public:
+  /// @pre `data` outlives the relabeler (a temporary does not compile).
   /// @throws std::invalid_argument for an empty dataset.
+  template <class D>
+  requires AnyTemporary<D> OracleRelabeler(D&&, Distance, OracleReward, double, double = 1.0)
+  = delete;
   OracleRelabeler(const EpisodeDataset& data, Distance distance, OracleReward kind,
                   double threshold, double reward_scale = 1.0)
       : data_(&data),

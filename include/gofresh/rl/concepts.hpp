@@ -120,6 +120,45 @@ concept GoalEnvironment = std::copy_constructible<E> &&
   { cenv.goal_group() } -> std::convertible_to<std::string>;
 };
 
+/// Checks `E` against GoalEnvironment one requirement at a time, each failure a static_assert
+/// that names what is missing; true when all hold.
+template <class E>
+constexpr bool check_goal_environment() {
+  static_assert(std::copy_constructible<E>,
+                "GoalEnvironment: must be copy-constructible (evaluation copies it per episode)");
+  static_assert(
+      requires(const E& e) {
+        { e.num_goals() } -> std::convertible_to<Index>;
+        { e.max_steps() } -> std::convertible_to<Index>;
+        { e.obs_dim() } -> std::convertible_to<Index>;
+        { e.act_dim() } -> std::convertible_to<Index>;
+      },
+      "GoalEnvironment: num_goals(), max_steps(), obs_dim() and act_dim() must be const member "
+      "functions returning Index");
+  static_assert(
+      requires(E & e, Rng & rng, Index goal) { e.reset(rng, goal); },
+      "GoalEnvironment: reset(Rng&, Index goal) must start an episode toward a goal");
+  static_assert(
+      requires(E & e, const Vector<float>& a) { e.step(a); },
+      "GoalEnvironment: step(const Vector<float>& action) must take one action");
+  static_assert(
+      requires(const E& e) {
+        { e.observation() } -> std::convertible_to<Vector<float>>;
+        { e.goal_observation() } -> std::convertible_to<Vector<float>>;
+      },
+      "GoalEnvironment: observation() and goal_observation() must be const member functions "
+      "returning Vector<float>");
+  static_assert(
+      requires(const E& e) {
+        { e.distance() } -> std::convertible_to<double>;
+        { e.success() } -> std::convertible_to<bool>;
+        { e.goal_group() } -> std::convertible_to<std::string>;
+      },
+      "GoalEnvironment: distance() (double), success() (bool) and goal_group() (std::string) "
+      "must be const member functions");
+  return GoalEnvironment<E>;
+}
+
 /// A GoalEnvironment that reports metrics of its own at the end of an episode (e.g. the
 /// pusher's hand and puck distances): `metrics()` returns (name, value) pairs.
 template <class E>

@@ -1,6 +1,6 @@
 /// @file
-/// The goal-conditioned actor and twin critic of the paper's appendix (reference section
-/// 2.12): separate observation and goal heads feeding a ReLU trunk.
+/// The goal-conditioned actor and twin critic of the paper's appendix (go_fresh/model.py of
+/// facebookresearch/go-fresh): separate observation and goal heads feeding a ReLU trunk.
 #pragma once
 
 #include <algorithm>

@@ -1,5 +1,6 @@
 /// @file
-/// The offline training loop of GO-FRESH and its baselines (reference section 1, step 7):
+/// The offline training loop of GO-FRESH and its baselines (go_fresh/main.py of
+/// facebookresearch/go-fresh):
 /// per epoch, refill the replay buffer with a relabeler, run SAC updates, evaluate now and
 /// then, and checkpoint so a run can resume exactly.
 #pragma once

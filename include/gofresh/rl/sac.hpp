@@ -1,6 +1,7 @@
 /// @file
 /// Soft Actor-Critic (Haarnoja et al., 2018) over pluggable goal-conditioned actor and critic
-/// types, with the reference's update (section 2.12) and exact checkpoints.
+/// types, with the reference's update (go_fresh/sac.py of facebookresearch/go-fresh) and exact
+/// checkpoints.
 #pragma once
 
 #include <cmath>

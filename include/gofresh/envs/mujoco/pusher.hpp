@@ -1,6 +1,6 @@
 /// @file
-/// A table-top pusher in the spirit of multiworld's SawyerPushAndReachXYEasy (reference section
-/// 4.3): a hand moved in the table plane pushes a sliding puck.
+/// A table-top pusher in the spirit of multiworld's SawyerPushAndReachXYEasy (go_fresh/envs/pusher
+/// of facebookresearch/go-fresh): a hand moved in the table plane pushes a sliding puck.
 #pragma once
 
 #include <algorithm>
@@ -162,7 +162,8 @@ class Pusher {
   std::array<double, 2> hand_{};
 };
 
-/// The pusher as a goal-conditioned evaluation environment (reference section 2.15): episodes
+/// The pusher as a goal-conditioned evaluation environment (as go_fresh/eval.py evaluates it):
+/// episodes
 /// of 50 steps from the fixed start toward a goal observation (hand x, hand y, puck x, puck y);
 /// the oracle distance is the puck's distance to its goal position, success is below 0.015 at
 /// the final step, and hand_distance, puck_distance and their average are reported.

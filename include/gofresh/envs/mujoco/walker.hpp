@@ -1,6 +1,6 @@
 /// @file
 /// The planar walker of the DeepMind Control Suite and the RoboYoga goal poses of LEXA, as the
-/// reference evaluates them (reference section 4.2).
+/// authors' facebookresearch/go-fresh evaluates them (go_fresh/envs/dmc2gym).
 #pragma once
 
 #include <algorithm>
@@ -118,9 +118,9 @@ struct WalkerGoal {
   return goals;
 }
 
-/// LEXA's pose distance (reference section 4.2): the largest absolute difference over rootz,
-/// rooty (wrapped to [0, pi]), both hips and both knees; rootx and the ankles are ignored. The
-/// distance is the smaller of that to the goal and to the goal with its legs swapped.
+/// LEXA's pose distance (as go_fresh/envs/dmc2gym computes it): the largest absolute difference
+/// over rootz, rooty (wrapped to [0, pi]), both hips and both knees; rootx and the ankles are
+/// ignored. The distance is the smaller of that to the goal and to the goal with its legs swapped.
 [[nodiscard]] inline double walker_pose_distance(const WalkerPose& q, const WalkerPose& goal) {
   auto one = [&](const WalkerPose& g) {
     double d = 0;
