@@ -1,9 +1,11 @@
-// GraphPlanner query cost: the goal to condition the policy on, for one state (a robot's
-// control loop) and for a batch of 500 (lockstep evaluation), on memories of 1,000 and 10,000
-// nodes of the U-maze with the maze RNet. Each state is a new observation of a running episode
-// (its NN_out, reach tests and path), so the numbers are the per-step cost.
+// GraphPlanner and MemoryQuery cost: the goal to condition the policy on, for one state (a
+// robot's control loop) and for a batch of 500 (lockstep evaluation), and the memory's queries
+// for live states (nearest nodes, hops, path, a fresh episode's waypoint), on memories of 1,000
+// and 10,000 nodes of the U-maze with the maze RNet. Each state is a new observation of a
+// running episode (its NN_out, reach tests and path), so the numbers are the per-step cost.
 #include <benchmark/benchmark.h>
 
+#include <gofresh/graph/memory_query.hpp>
 #include <gofresh/graph/planner.hpp>
 
 #include <algorithm>
@@ -105,6 +107,42 @@ BENCHMARK(BM_PlannerBatch500)
     ->Args({10000, 1})
     ->Args({10000, 2})
     ->Unit(benchmark::kMillisecond);
+
+// One MemoryQuery call on new observations, single-threaded: range(0) nodes, range(1) the
+// query (0 nodes_of, 1 hops, 2 path, 3 the planner's waypoint of a fresh episode).
+void BM_MemoryQuery(benchmark::State& state) {
+  gofresh::set_num_threads(1);
+  const auto& g = memory(state.range(0));
+  const auto& model = gofresh::bench::maze_rnet();
+  const gofresh::MemoryQuery query(g, model);
+  const gofresh::GraphPlanner planner(g, model);
+  const Queries q = queries(256);
+  const int kind = static_cast<int>(state.range(1));
+  Index k = 0;
+  for (auto _ : state) {
+    const gofresh::Vector<float> from = q.obs.col(k), to = q.goals.col(k);
+    switch (kind) {
+      case 0:
+        benchmark::DoNotOptimize(query.nodes_of(from));
+        break;
+      case 1:
+        benchmark::DoNotOptimize(query.hops(from, to));
+        break;
+      case 2:
+        benchmark::DoNotOptimize(query.path(from, to));
+        break;
+      default:
+        benchmark::DoNotOptimize(planner.waypoint(from, to));
+        break;
+    }
+    k = (k + 1) % q.obs.cols();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(kind == 0 ? "nodes_of" : kind == 1 ? "hops" : kind == 2 ? "path" : "waypoint");
+}
+BENCHMARK(BM_MemoryQuery)
+    ->ArgsProduct({{1000, 10000}, {0, 1, 2, 3}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -78,6 +78,7 @@ gofresh_add_test(graph_test
   graph/paths_test.cpp
   graph/quality_test.cpp
   graph/planner_test.cpp
+  graph/memory_query_test.cpp
   graph/builder_test.cpp)
 
 gofresh_add_test(relabel_test

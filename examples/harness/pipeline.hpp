@@ -481,12 +481,10 @@ int run_compare(const EnvironmentSpec<E>& spec, const PipelineOptions& o) {
   return 0;
 }
 
-/// The planner the options ask for in an environment of `tau_reach`, finding nodes as a graph
-/// built with `nearest_candidates`.
-inline GraphPlannerConfig planner_config(const PipelineOptions& o, Index tau_reach,
-                                         Index nearest_candidates) {
+/// The planner the options ask for in an environment of `tau_reach` (it finds nodes by the rule
+/// the memory records).
+inline GraphPlannerConfig planner_config(const PipelineOptions& o, Index tau_reach) {
   return {
-      .nearest_candidates = nearest_candidates,
       .reach_logit = o.planner_reach_logit,
       .lookahead = o.planner_lookahead,
       .direct_hops = o.planner_direct_hops,
@@ -497,7 +495,7 @@ inline GraphPlannerConfig planner_config(const PipelineOptions& o, Index tau_rea
 /// The name of an evaluation-only result file: eval-<planner>[-<goal file's stem>].json, the
 /// planner "none-and-graph..." when both ways are evaluated.
 inline std::string eval_only_file_name(const PipelineOptions& o, Index tau_reach) {
-  const std::string planned = planner_label(planner_config(o, tau_reach, 0));
+  const std::string planned = planner_label(planner_config(o, tau_reach));
   const std::string label = o.planner == "none"    ? planner_label(0)
                             : o.planner == "graph" ? planned
                                                    : "none-and-" + planned;
@@ -732,8 +730,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   // Stage 4: offline SAC on relabeled data, then evaluation.
   if (o.eval_only) check_results_file();
   const Matrix<float> embeddings = uses_rnet(method) ? embed_states(folded, data) : Matrix<float>();
-  const GraphPlanner<FoldedRNet<float>> planner(
-      graph, folded, planner_config(o, spec.tau_reach, p.graph.nearest_candidates));
+  const GraphPlanner<FoldedRNet<float>> planner(graph, folded, planner_config(o, spec.tau_reach));
   if (plan && spec.planner_pictures && !o.eval_only)
     run.with_policy = [&](const BatchPolicy& policy) {
       spec.planner_pictures(method_dir, planner, policy, results);

@@ -14,6 +14,10 @@ namespace {
 
 const std::string kData = GOFRESH_TEST_DATA_DIR;
 
+gofresh::Vector<float> Vector2(float a, float b) {
+  return (gofresh::Vector<float>(2) << a, b).finished();
+}
+
 void check_same_transitions(const EpisodeDataset& a, const EpisodeDataset& b) {
   REQUIRE(a.num_episodes() == b.num_episodes());
   REQUIRE(a.num_transitions() == b.num_transitions());
@@ -76,6 +80,50 @@ TEST_CASE("dataset writers round trip through both layouts", "[io][dataset]") {
   CHECK(serial.observations() == a.observations());
 }
 
+TEST_CASE("actions outside the actor's range are refused at load time, or rescaled",
+          "[io][dataset]") {
+  gofresh::test::TempDir tmp;
+  // Two episodes of 3 steps whose second action dimension is in robot units, [0, 4].
+  EpisodeDataset d(2, 2);
+  for (int e = 0; e < 2; ++e) {
+    Matrix<float> obs = Matrix<float>::Zero(2, 4);
+    Matrix<float> act(2, 3);
+    act << -1.0f, 0.5f, 1.0f, 0.0f, 2.0f, e == 0 ? 4.0f : 3.0f;
+    d.add_episode(obs, act);
+  }
+  gofresh::io::save_ogbench(d, tmp / "robot.npz");
+  gofresh::io::save_episode_directory(d, tmp / "robot");
+  for (const auto& path : {tmp / "robot.npz", tmp / "robot"}) {
+    INFO(path.string());
+    CHECK_THROWS_AS(gofresh::io::load_dataset(path), IoError);
+    CHECK_THROWS_WITH(
+        gofresh::io::load_dataset(path),
+        Contains(path.string()) && Contains("action 1 of episode 0 (dimension 1) is 2") &&
+            Contains("[-1, 1]") && Contains("span [-1, 4]") && Contains("rescale_from"));
+    const auto any = gofresh::io::load_dataset(path, {.action_bound = 0});
+    CHECK(any.actions() == d.actions());
+    const gofresh::ActionRange robot{Vector2(-1, 0), Vector2(1, 4)};
+    const auto unit = gofresh::io::load_dataset(path, {.rescale_from = robot});
+    Matrix<float> expected = d.actions();
+    expected.row(1) = expected.row(1).array() / 2.0f - 1.0f;
+    CHECK(unit.actions().isApprox(expected));
+    CHECK(unit.actions().cwiseAbs().maxCoeff() <= 1.0f);
+    // A range too narrow for the data still fails, after rescaling.
+    const gofresh::ActionRange narrow{Vector2(-1, 0), Vector2(1, 2)};
+    CHECK_THROWS_WITH(gofresh::io::load_dataset(path, {.rescale_from = narrow}),
+                      Contains("(dimension 1) is 3"));
+    const gofresh::ActionRange flat{Vector2(-1, 1), Vector2(1, 1)};
+    CHECK_THROWS_WITH(gofresh::io::load_dataset(path, {.rescale_from = flat}),
+                      Contains(path.string()) && Contains("dimension 1 has low 1 and high 1"));
+  }
+  const auto observed = gofresh::observed_action_range(d);
+  CHECK(observed.low == Vector2(-1, 0));
+  CHECK(observed.high == Vector2(1, 4));
+  EpisodeDataset copy = d;
+  CHECK_THROWS_WITH(copy.rescale_actions(Vector2(0, 0), gofresh::Vector<float>::Ones(3)),
+                    Contains("sizes 2 and 3"));
+}
+
 TEST_CASE("OGBench layout: bool terminals, qpos / qvel, one-state episodes, regular form",
           "[io][dataset][ogbench]") {
   gofresh::test::TempDir tmp;
@@ -101,7 +149,7 @@ TEST_CASE("OGBench layout: bool terminals, qpos / qvel, one-state episodes, regu
   Matrix<float> obs(2, 7), act(1, 7);
   for (Index i = 0; i < 7; ++i) {
     obs.col(i) << static_cast<float>(i), static_cast<float>(10 * i);
-    act(0, i) = 0.5f * static_cast<float>(i);
+    act(0, i) = 0.125f * static_cast<float>(i);
   }
   Eigen::Matrix<bool, 1, Eigen::Dynamic> term(7);
   term << false, false, true, true, false, false, true;

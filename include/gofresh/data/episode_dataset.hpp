@@ -125,6 +125,24 @@ class EpisodeDataset {
     state_begin_.push_back(s0 + steps + 1);
   }
 
+  /// Maps every action from [low, high] (per dimension) to [-1, 1], the range of a tanh actor:
+  /// a = 2 (a - low) / (high - low) - 1. A policy trained on the result acts in that range; map
+  /// its actions back with low + (a + 1) (high - low) / 2 for the robot.
+  /// @throws std::invalid_argument for sizes other than act_dim(), or a bound that is not
+  /// finite or has low >= high (naming the dimension).
+  void rescale_actions(const Vector<float>& low, const Vector<float>& high) {
+    GOFRESH_EXPECTS(low.size() == act_dim() && high.size() == act_dim(),
+                    cat("rescale_actions: bounds of sizes ", low.size(), " and ", high.size(),
+                        " for actions of ", act_dim(), " dimensions"));
+    for (Index j = 0; j < act_dim(); ++j)
+      GOFRESH_EXPECTS(std::isfinite(low(j)) && std::isfinite(high(j)) && low(j) < high(j),
+                      cat("rescale_actions: dimension ", j, " has low ", low(j), " and high ",
+                          high(j), " (needs finite low < high)"));
+    const Vector<float> scale = 2.0f / (high - low).array();
+    auto a = act_.leftCols(num_transitions());
+    a = ((a.colwise() - low).array().colwise() * scale.array()) - 1.0f;
+  }
+
   /// Releases spare capacity left by add_episode's geometric growth.
   void shrink_to_fit() {
     obs_.conservativeResize(Eigen::NoChange, num_states());

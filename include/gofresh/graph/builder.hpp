@@ -62,6 +62,7 @@ requires std::constructible_from<Storage, const AdjacencyList&>
   GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
   BasicReachabilityGraph<Storage> result;
   result.directed = config.directed;
+  result.built_with = config;
   GraphBuildStats& stats = result.stats;
   auto say = [&](const std::string& line) {
     if (log) log(line);

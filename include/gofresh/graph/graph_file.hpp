@@ -6,6 +6,7 @@
 #include <concepts>
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,8 +21,9 @@ namespace gofresh {
 
 /// Archive kind of a saved ReachabilityGraph.
 inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
-/// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned).
-inline constexpr std::uint32_t kReachabilityGraphVersion = 2;
+/// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned;
+/// 3: with the builder's settings, `built_with`). Older versions still load.
+inline constexpr std::uint32_t kReachabilityGraphVersion = 3;
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
 /// versioned, checksummed file, written atomically, with the caller's `label` (see
@@ -63,6 +65,19 @@ void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<
   for (const double v : {s.seconds_embed, s.seconds_nodes, s.seconds_nearest, s.seconds_edges,
                          s.seconds_connect, s.seconds_paths})
     out.write(v);
+  out.write<std::uint8_t>(g.built_with ? 1 : 0);
+  if (g.built_with) {
+    const GraphBuilderConfig& c = *g.built_with;
+    out.write<std::int64_t>(c.capacity);
+    out.write<std::uint8_t>(static_cast<std::uint8_t>(c.overflow));
+    out.write(c.node_ratio);
+    out.write(c.edge_ratio);
+    out.write(c.threshold);
+    out.write<std::uint8_t>(c.directed ? 1 : 0);
+    out.write<std::int64_t>(c.nearest_candidates);
+    out.write<std::uint8_t>(c.trajectory_consistent ? 1 : 0);
+    out.write<std::uint64_t>(c.seed);
+  }
   write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out, label);
 }
 
@@ -155,6 +170,28 @@ requires std::constructible_from<Storage, const CSRGraph&>
   for (double* v : {&s.seconds_embed, &s.seconds_nodes, &s.seconds_nearest, &s.seconds_edges,
                     &s.seconds_connect, &s.seconds_paths})
     *v = in.read<double>("stats");
+  if (archive.version >= 3 && in.read<std::uint8_t>("built_with") != 0) {
+    GraphBuilderConfig c;
+    c.capacity = in.read<std::int64_t>("built_with.capacity");
+    const auto overflow = in.read<std::uint8_t>("built_with.overflow");
+    if (overflow > static_cast<std::uint8_t>(NodeOverflow::kStop))
+      in.fail("built_with.overflow", cat("unknown value ", int{overflow}));
+    c.overflow = static_cast<NodeOverflow>(overflow);
+    c.node_ratio = in.read<double>("built_with.node_ratio");
+    c.edge_ratio = in.read<double>("built_with.edge_ratio");
+    c.threshold = in.read<double>("built_with.threshold");
+    c.directed = in.read<std::uint8_t>("built_with.directed") != 0;
+    c.nearest_candidates = in.read<std::int64_t>("built_with.nearest_candidates");
+    c.trajectory_consistent = in.read<std::uint8_t>("built_with.trajectory_consistent") != 0;
+    c.seed = in.read<std::uint64_t>("built_with.seed");
+    try {
+      c.validate();
+    } catch (const std::invalid_argument& e) {
+      in.fail("built_with", e.what());
+    }
+    if (c.directed != g.directed) in.fail("built_with.directed", "differs from the graph's");
+    g.built_with = c;
+  }
   in.expect_end();
   return g;
 }

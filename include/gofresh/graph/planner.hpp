@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -29,8 +30,9 @@ enum class PlannerStall {
 /// GraphPlanner settings.
 struct GraphPlannerConfig {
   /// How a new state finds its node: the argmax of R over the K nodes nearest in embedding
-  /// space, as the graph builder does (use the value the graph was built with; 0 = all nodes).
-  Index nearest_candidates = kDefaultNearestCandidates;
+  /// space (0 = all nodes). Empty (the default): the value the memory was built with, so the
+  /// planner follows the builder's rule.
+  std::optional<Index> nearest_candidates = std::nullopt;
   /// A waypoint or the goal is within reach of the state when R(state -> it) exceeds this logit
   /// (0: sigmoid 0.5, the reachability network's own decision).
   double reach_logit = 0.0;
@@ -49,9 +51,9 @@ struct GraphPlannerConfig {
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
-    GOFRESH_EXPECTS(
-        nearest_candidates >= 0,
-        cat("GraphPlannerConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
+    GOFRESH_EXPECTS(!nearest_candidates || *nearest_candidates >= 0,
+                    cat("GraphPlannerConfig: nearest_candidates must be >= 0, got ",
+                        nearest_candidates.value_or(0)));
     GOFRESH_EXPECTS(std::isfinite(reach_logit),
                     cat("GraphPlannerConfig: reach_logit must be finite, got ", reach_logit));
     GOFRESH_EXPECTS(lookahead >= 1,
@@ -73,6 +75,12 @@ struct PlannerEpisode {
   Index held = 0;          ///< steps the current waypoint has been held
   Index stalls = 0;        ///< waypoints given up for want of patience
   bool direct = false;     ///< the planner gave up: the goal itself from now on
+};
+
+/// The goal the planner hands a policy, and the node it comes from (-1: the goal itself).
+struct PlannerWaypoint {
+  Vertex node = -1;
+  Vector<float> target;
 };
 
 /// Chooses, at each step of an episode, the goal to condition a goal-conditioned policy on:
@@ -119,7 +127,8 @@ class GraphPlanner {
       : graph_(&graph),
         model_(&model),
         config_((config.validate(), config)),
-        chooser_(model, graph.node_embeddings().template cast<S>(), config.nearest_candidates) {}
+        chooser_(model, graph.node_embeddings().template cast<S>(),
+                 config.nearest_candidates.value_or(graph.nearest_candidates())) {}
 
   template <class G, class Mo>
   requires AnyTemporary<G, Mo> GraphPlanner(G&&, Mo&&, GraphPlannerConfig = {})
@@ -163,6 +172,15 @@ class GraphPlanner {
         out.col(k) = target(episodes[static_cast<std::size_t>(k)], emb.col(k), scratch);
     });
     return out;
+  }
+
+  /// What a fresh episode toward `goal` hands the policy at `obs`: a query for a live state
+  /// that keeps no episode (the same as start(goal) followed by goal_for).
+  [[nodiscard]] PlannerWaypoint waypoint(const Vector<float>& obs,
+                                         const Vector<float>& goal) const {
+    PlannerEpisode ep = start(goal);
+    Vector<float> target = goal_for(ep, obs);
+    return {ep.waypoint, std::move(target)};
   }
 
   /// The node the builder's rule gives an embedding in `direction` (NN_out or NN_in).

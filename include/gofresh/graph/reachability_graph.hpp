@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/graph/builder_config.hpp"
 #include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/graph.hpp"
@@ -76,6 +78,16 @@ struct BasicReachabilityGraph {
   ShortestPaths<Hop> paths;
   bool directed = true;
   GraphBuildStats stats;
+  /// The settings build_graph made it with (saved with it); empty for a memory assembled by
+  /// hand or read from a file of format 2. GraphPlanner and MemoryQuery find the nodes of new
+  /// states with its `nearest_candidates`, as the builder did.
+  std::optional<GraphBuilderConfig> built_with;
+
+  /// The nearest-candidates rule the memory's nodes were chosen with (the built-in default
+  /// when it is not recorded).
+  [[nodiscard]] Index nearest_candidates() const noexcept {
+    return built_with ? built_with->nearest_candidates : kDefaultNearestCandidates;
+  }
 
   [[nodiscard]] Vertex num_nodes() const noexcept { return graph.num_nodes(); }
 

@@ -19,15 +19,45 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/parallel.hpp"
+#include "gofresh/data/action_range.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 #include "gofresh/io/npz.hpp"
 
 namespace gofresh::io {
+
+/// What the loaders do with the actions they read.
+struct DatasetLoadOptions {
+  /// Actions must lie in [-action_bound, action_bound] (1: the tanh actor's range, which SAC's
+  /// policies act in); 0 accepts any.
+  float action_bound = 1.0f;
+  /// When set, actions are first mapped from this range to [-1, 1]
+  /// (EpisodeDataset::rescale_actions): for data recorded in the robot's own units.
+  std::optional<ActionRange> rescale_from = std::nullopt;
+};
+
+namespace detail {
+
+// Applies `options` to a loaded dataset; `source` names it in messages.
+inline EpisodeDataset finish_load(EpisodeDataset data, const DatasetLoadOptions& options,
+                                  const std::string& source) {
+  try {
+    if (options.rescale_from)
+      data.rescale_actions(options.rescale_from->low, options.rescale_from->high);
+    if (options.action_bound > 0) check_action_bound(data, options.action_bound, source);
+  } catch (const std::invalid_argument& error) {
+    const std::string what = error.what();
+    throw IoError(what.starts_with(source) ? what : cat(source, ": ", what));
+  }
+  return data;
+}
+
+}  // namespace detail
 
 namespace detail {
 
@@ -76,8 +106,9 @@ inline EpisodeArrays read_episode_file(const std::filesystem::path& path) {
 
 /// Loads a per-episode directory (layout 1), reading files in parallel.
 /// @throws IoError naming the file and entry at fault, or if the directory has no episodes or
-/// the episodes disagree in dimensions.
-[[nodiscard]] inline EpisodeDataset load_episode_directory(const std::filesystem::path& dir) {
+/// the episodes disagree in dimensions, or an action outside the bound.
+[[nodiscard]] inline EpisodeDataset load_episode_directory(const std::filesystem::path& dir,
+                                                           const DatasetLoadOptions& options = {}) {
   const auto files = episode_files(dir);
   if (files.empty()) throw IoError(cat(dir.string(), ": no .npz episode files"));
   std::vector<detail::EpisodeArrays> episodes(files.size());
@@ -105,7 +136,7 @@ inline EpisodeArrays read_episode_file(const std::filesystem::path& path) {
     }
     e = {};  // release as we go: peak memory stays near one copy of the dataset
   }
-  return data;
+  return detail::finish_load(std::move(data), options, dir.string());
 }
 
 namespace detail {
@@ -173,8 +204,9 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
 /// messages. Episodes of a single state (two terminals
 /// in a row), which hold no transition, are skipped, as OGBench's loader yields no transition
 /// from them.
-/// @throws IoError naming the file and entry at fault.
-[[nodiscard]] inline EpisodeDataset load_ogbench(const Npz& npz, const std::string& file) {
+/// @throws IoError naming the file and entry at fault, or an action outside the bound.
+[[nodiscard]] inline EpisodeDataset load_ogbench(const Npz& npz, const std::string& file,
+                                                 const DatasetLoadOptions& options = {}) {
   const NpyArray& obs_a = npz.at("observations", {-1, -1});
   const Index n = obs_a.shape[0];
   const Index d = obs_a.shape[1];
@@ -251,8 +283,9 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
   }
   if (state_begin.size() < 2) throw IoError(cat(file, ": no episode with a transition"));
   try {
-    return EpisodeDataset::from_arrays(std::move(obs), std::move(transitions), std::move(sim),
-                                       std::move(state_begin));
+    return detail::finish_load(EpisodeDataset::from_arrays(std::move(obs), std::move(transitions),
+                                                           std::move(sim), std::move(state_begin)),
+                               options, file);
   } catch (const std::invalid_argument& error) {
     throw IoError(cat(file, ": ", error.what()));
   }
@@ -260,8 +293,9 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
 
 /// Loads an OGBench `.npz` file (layout 2, either form); see the overload above.
 /// @throws IoError naming the file and entry at fault.
-[[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path) {
-  return load_ogbench(read_npz(path), path.string());
+[[nodiscard]] inline EpisodeDataset load_ogbench(const std::filesystem::path& path,
+                                                 const DatasetLoadOptions& options = {}) {
+  return load_ogbench(read_npz(path), path.string(), options);
 }
 
 /// How save_ogbench writes a dataset.
@@ -305,15 +339,16 @@ inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path
 }
 
 /// Loads either layout: a directory is read as layout 1, a file as layout 2.
-[[nodiscard]] inline EpisodeDataset load_dataset(const std::filesystem::path& path) {
+[[nodiscard]] inline EpisodeDataset load_dataset(const std::filesystem::path& path,
+                                                 const DatasetLoadOptions& options = {}) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec && ec != std::errc::no_such_file_or_directory)
     throw IoError(cat(path.string(), ": cannot read (", ec.message(), ")"));
-  if (std::filesystem::is_directory(status)) return load_episode_directory(path);
+  if (std::filesystem::is_directory(status)) return load_episode_directory(path, options);
   if (!std::filesystem::exists(status))
     throw IoError(cat(path.string(), ": no such file or directory"));
-  return load_ogbench(path);
+  return load_ogbench(path, options);
 }
 
 }  // namespace gofresh::io
