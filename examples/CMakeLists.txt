@@ -20,6 +20,7 @@ endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
 gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
+gofresh_add_example(own_environment own_environment.cpp)
 
 if(GOFRESH_BUILD_TESTS)
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
@@ -28,6 +29,10 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_gofresh_minimal COMMAND gofresh_minimal 60 2 2)
   set_tests_properties(example_gofresh_minimal PROPERTIES
     PASS_REGULAR_EXPRESSION "room 4: final success [01]\\.[0-9]+.*overall: final success")
+  # An environment of one's own through the whole pipeline, on a small budget.
+  add_test(NAME example_own_environment COMMAND own_environment 100 5 2 2)
+  set_tests_properties(example_own_environment PROPERTIES
+    PASS_REGULAR_EXPRESSION "graph: [0-9]+ nodes, [0-9]+ edges, [0-9]+ far edges.*room right: final success [01]\\.[0-9]+.*overall: final success")
   # generate_dataset refuses a directory that is not empty: start from none.
   add_test(NAME example_generate_dataset_clean
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${_work}/umaze ${_work}/pusher ${_work}/walker)

@@ -79,6 +79,7 @@ gofresh_add_test(graph_test
   graph/quality_test.cpp
   graph/planner_test.cpp
   graph/memory_query_test.cpp
+  graph/diagnostics_test.cpp
   graph/builder_test.cpp)
 
 gofresh_add_test(relabel_test
@@ -168,13 +169,23 @@ if(GOFRESH_INSTALL AND NOT GOFRESH_SANITIZE)
   add_test(NAME consumer_install
     COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${_prefix})
   set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP gofresh_installed)
+  # The installed package alone builds the examples that need nothing else.
+  set(_examples "")
+  if(GOFRESH_BUILD_EXAMPLES)
+    set(_examples ${PROJECT_SOURCE_DIR}/examples/own_environment.cpp)
+  endif()
   foreach(mode find_package subdirectory)
+    set(_mode_examples "")
+    if(mode STREQUAL "find_package")
+      set(_mode_examples ${_examples})
+    endif()
     add_test(NAME consumer_${mode}
       COMMAND ${CMAKE_CTEST_COMMAND}
         --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer
                          ${CMAKE_BINARY_DIR}/consumer/${mode}
         --build-generator ${CMAKE_GENERATOR}
         --build-options -DCONSUMER_MODE=${mode} -DCMAKE_PREFIX_PATH=${_prefix}
+                        "-DCONSUMER_EXAMPLES=${_mode_examples}"
                         -DGOFRESH_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DCMAKE_BUILD_TYPE=Release
         --test-command consumer)
   endforeach()

@@ -16,6 +16,7 @@
 #include "gofresh/core/thread_pool.hpp"
 #include "gofresh/core/types.hpp"
 
+#include "gofresh/data/action_range.hpp"
 #include "gofresh/data/collect.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 #include "gofresh/data/observation_normalizer.hpp"
@@ -29,8 +30,10 @@
 #include "gofresh/graph/builder.hpp"
 #include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
+#include "gofresh/graph/diagnostics.hpp"
 #include "gofresh/graph/graph.hpp"
 #include "gofresh/graph/graph_file.hpp"
+#include "gofresh/graph/memory_query.hpp"
 #include "gofresh/graph/planner.hpp"
 #include "gofresh/graph/quality.hpp"
 #include "gofresh/graph/reachability_graph.hpp"

@@ -10,3 +10,10 @@ endif()
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE gofresh::gofresh)
+
+# Examples built from the installed package alone (CONSUMER_EXAMPLES: their sources).
+foreach(example IN LISTS CONSUMER_EXAMPLES)
+  get_filename_component(name ${example} NAME_WE)
+  add_executable(${name} ${example})
+  target_link_libraries(${name} PRIVATE gofresh::gofresh)
+endforeach()

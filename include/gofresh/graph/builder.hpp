@@ -19,6 +19,7 @@
 #include "gofresh/graph/builder_config.hpp"
 #include "gofresh/graph/concepts.hpp"
 #include "gofresh/graph/csr.hpp"
+#include "gofresh/graph/diagnostics.hpp"
 #include "gofresh/graph/edges.hpp"
 #include "gofresh/graph/nearest_nodes.hpp"
 #include "gofresh/graph/node_selection.hpp"
@@ -46,9 +47,10 @@ inline std::string seconds_text(double s) {
 
 /// Builds the graph memory (paper Algorithm 1): embed_states, select_nodes, nearest_nodes,
 /// build_edges, connect_components, then all-pairs hop counts and next hops by one BFS per
-/// node. `log` (optional) receives one line per stage. The stages build on AdjacencyList;
-/// the result is frozen into `Storage` (CSRGraph by default, or any GraphStorage constructible
-/// from an AdjacencyList), the same graph whatever the storage.
+/// node. `log` (optional) receives one line per stage, and a line starting "warning: " for each
+/// sign that the memory is wrong (a full memory, and graph_warnings). The stages build on
+/// AdjacencyList; the result is frozen into `Storage` (CSRGraph by default, or any GraphStorage
+/// constructible from an AdjacencyList), the same graph whatever the storage.
 /// @throws std::invalid_argument for a bad configuration or an empty dataset.
 template <GraphStorage Storage = CSRGraph, ReachabilityModel M>
 requires std::constructible_from<Storage, const AdjacencyList&>
@@ -81,6 +83,12 @@ requires std::constructible_from<Storage, const AdjacencyList&>
   stats.seconds_nodes = seconds_since(t0);
   say(cat("selected ", n, " nodes from ", sel.scanned, " states (", sel.replaced,
           " replacements) in ", seconds_text(stats.seconds_nodes)));
+  if (sel.replaced > 0)
+    say(cat("warning: the memory was full (capacity ", config.capacity, ") at state ",
+            sel.first_replacement, " of ", data.num_states(), ", and ", sel.replaced,
+            " later novel states replaced random nodes: places seen early may have lost their "
+            "nodes, and the scan costs more per state; raise the capacity or lower the "
+            "threshold"));
 
   t0 = Clock::now();
   NearestNodes nn =
@@ -154,6 +162,8 @@ requires std::constructible_from<Storage, const AdjacencyList&>
       ShortestPaths<typename BasicReachabilityGraph<Storage>::Hop>(result.graph.topology());
   stats.seconds_paths = seconds_since(t0);
   say(cat("all-pairs shortest paths over ", n, " nodes in ", seconds_text(stats.seconds_paths)));
+  if (log)
+    for (const std::string& w : graph_warnings(result)) say("warning: " + w);
   return result;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
@@ -20,10 +21,11 @@ namespace gofresh {
 /// Nodes chosen by select_nodes.
 template <Scalar S>
 struct NodeSelection {
-  std::vector<Index> states;  ///< dataset state of each node
-  Matrix<S> embeddings;       ///< one column per node
-  Index scanned = 0;          ///< states considered (after subsampling)
-  Index replaced = 0;         ///< overwrites of full-memory slots
+  std::vector<Index> states;     ///< dataset state of each node
+  Matrix<S> embeddings;          ///< one column per node
+  Index scanned = 0;             ///< states considered (after subsampling)
+  Index replaced = 0;            ///< overwrites of full-memory slots
+  Index first_replacement = -1;  ///< the dataset state that first replaced a node (-1: none)
 };
 
 /// Embeds every dataset state (in chunks, so any dataset size works): feat x num_states.
@@ -64,9 +66,10 @@ template <ReachabilityModel M>
   Rng replace_rng = base.split(1);
   const Rng node_rng = base.split(2);
   constexpr Index kBlock = 256;  // nodes tested per early-exit step
-  // Is e close to one of the scorer's first `count` nodes? Returns a witness or -1.
+  // Is e close to one of the scorer's first `count` nodes (those not marked in `skip`, when
+  // given)? Returns a witness or -1.
   auto close_to = [&](const NodeQuery<M>& scorer, const Vector<S>& e, Index count, Index hint,
-                      std::vector<S>& scratch) -> Index {
+                      std::vector<S>& scratch, const std::vector<char>* skip = nullptr) -> Index {
     const auto key = scorer.key(e);
     scratch.resize(static_cast<std::size_t>(kBlock));
     auto test = [&](Index b, Index end) -> Index {
@@ -74,7 +77,9 @@ template <ReachabilityModel M>
         if (!config.directed && d == Direction::kIn) continue;
         scorer.logits_range(key, d, b, end, scratch.data());
         for (Index i = 0; i < end - b; ++i)
-          if (scratch[static_cast<std::size_t>(i)] > threshold) return b + i;
+          if (scratch[static_cast<std::size_t>(i)] > threshold &&
+              (skip == nullptr || !(*skip)[static_cast<std::size_t>(b + i)]))
+            return b + i;
       }
       return -1;
     };
@@ -90,9 +95,13 @@ template <ReachabilityModel M>
   std::vector<std::uint32_t> witness_generation;
   std::vector<char> considered;
   constexpr Index kDraw = 4096;  // subsampling: one stream per 4096 states, fixed by position
-  // Chunks grow geometrically: the first ones add many nodes.
-  for (Index begin = 0, chunk = 64; begin < num_states;
-       begin += chunk, chunk = std::min<Index>(chunk * 2, 1 << 15)) {
+  // Chunks grow geometrically: the first ones add many nodes. Once the memory is full they stay
+  // short (kFullChunk): most novel states then replace a node, and every state of a chunk is
+  // checked in order against the nodes its chunk changed, a set that grows with the chunk.
+  constexpr Index kFullChunk = 512;
+  for (Index begin = 0, chunk = 64; begin < num_states;) {
+    if (static_cast<Index>(sel.states.size()) >= config.capacity)
+      chunk = std::min(chunk, kFullChunk);
     const Index end = std::min(num_states, begin + chunk);
     const auto count = static_cast<Index>(sel.states.size());
     const Matrix<S> snapshot = nodes.leftCols(count);
@@ -124,9 +133,25 @@ template <ReachabilityModel M>
         }
       });
     }
-    // Resolve in order against what this chunk changed.
+    // Resolve in order against what this chunk changed. The current nodes are the snapshot's
+    // unchanged slots plus the changed slots' new states; the changed ones are scored by a query
+    // rebuilt only after a change.
     std::vector<Index> changed;  // slots added or replaced during this chunk
+    std::vector<char> is_changed(static_cast<std::size_t>(count), 0);  // snapshot slots
+    std::optional<NodeQuery<M>> fresh;
+    Index changes = 0, fresh_changes = -1;  // slot writes in this chunk, and at fresh's build
     std::vector<S> scratch;
+    auto close_to_changed = [&](const Vector<S>& v) {
+      if (changed.empty()) return false;
+      if (fresh_changes != changes) {
+        Matrix<S> m(nodes.rows(), static_cast<Index>(changed.size()));
+        for (std::size_t k = 0; k < changed.size(); ++k)
+          m.col(static_cast<Index>(k)) = nodes.col(changed[k]);
+        fresh.emplace(model, std::move(m));
+        fresh_changes = changes;
+      }
+      return close_to(*fresh, v, fresh->num_nodes(), -1, scratch) >= 0;
+    };
     for (Index i = 0; i < end - begin; ++i) {
       if (!considered[static_cast<std::size_t>(i)]) continue;
       ++sel.scanned;
@@ -135,17 +160,9 @@ template <ReachabilityModel M>
                         witness_generation[static_cast<std::size_t>(i)])
         continue;  // its witness is still a node: not novel
       const Vector<S> v = emb.col(begin + i);
-      bool novel = true;
-      if (w >= 0) {
-        // The witness was replaced meanwhile: test against all current nodes.
-        const Matrix<S> now = nodes.leftCols(static_cast<Index>(sel.states.size()));
-        novel = close_to(NodeQuery<M>(model, now), v, now.cols(), -1, scratch) < 0;
-      } else if (!changed.empty()) {
-        Matrix<S> fresh(nodes.rows(), static_cast<Index>(changed.size()));
-        for (std::size_t k = 0; k < changed.size(); ++k)
-          fresh.col(static_cast<Index>(k)) = nodes.col(changed[k]);
-        novel = close_to(NodeQuery<M>(model, fresh), v, fresh.cols(), -1, scratch) < 0;
-      }
+      // A replaced witness: another unchanged snapshot node may still be close.
+      bool novel = w < 0 || close_to(scorer, v, count, -1, scratch, &is_changed) < 0;
+      novel = novel && !close_to_changed(v);
       if (!novel) continue;
       Index slot;
       if (static_cast<Index>(sel.states.size()) < config.capacity) {
@@ -157,12 +174,19 @@ template <ReachabilityModel M>
         sel.states[static_cast<std::size_t>(slot)] = begin + i;
         ++generation[static_cast<std::size_t>(slot)];
         ++sel.replaced;
+        if (sel.replaced == 1) sel.first_replacement = begin + i;
       } else {
         continue;
       }
       nodes.col(slot) = v;
-      if (std::find(changed.begin(), changed.end(), slot) == changed.end()) changed.push_back(slot);
+      ++changes;
+      if (std::find(changed.begin(), changed.end(), slot) == changed.end()) {
+        changed.push_back(slot);
+        if (slot < count) is_changed[static_cast<std::size_t>(slot)] = 1;
+      }
     }
+    begin = end;
+    chunk = std::min<Index>(chunk * 2, Index{1} << 15);
   }
   nodes.conservativeResize(Eigen::NoChange, static_cast<Index>(sel.states.size()));
   sel.embeddings = std::move(nodes);
