@@ -37,9 +37,7 @@ namespace gofresh::examples {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-inline double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using gofresh::seconds_since;
 
 /// Whether the artifact at `path` was written for `key` (its label); a damaged or foreign
 /// file is reported and treated as missing. With `read_only` (an evaluation, which never

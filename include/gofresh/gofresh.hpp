@@ -6,6 +6,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/checksum.hpp"
+#include "gofresh/core/clock.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
 #include "gofresh/core/file.hpp"

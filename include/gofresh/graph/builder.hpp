@@ -6,13 +6,12 @@
 /// and edges.hpp.
 #pragma once
 
-#include <chrono>
 #include <concepts>
-#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "gofresh/core/clock.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/data/episode_dataset.hpp"
 #include "gofresh/graph/adjacency_list.hpp"
@@ -30,21 +29,6 @@
 
 namespace gofresh {
 
-namespace detail {
-
-using Clock = std::chrono::steady_clock;
-inline double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-// A duration for progress messages, to 3 significant digits ("8.73 s").
-inline std::string seconds_text(double s) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g s", s);
-  return text;
-}
-
-}  // namespace detail
-
 /// Builds the graph memory (paper Algorithm 1): embed_states, select_nodes, nearest_nodes,
 /// build_edges, connect_components, then all-pairs hop counts and next hops by one BFS per
 /// node. `log` (optional) receives one line per stage, and a line starting "warning: " for each
@@ -57,9 +41,7 @@ requires std::constructible_from<Storage, const AdjacencyList&>
 [[nodiscard]] BasicReachabilityGraph<Storage> build_graph(
     const M& model, const EpisodeDataset& data, const GraphBuilderConfig& config,
     const std::function<void(const std::string&)>& log = {}) {
-  using detail::Clock;
-  using detail::seconds_since;
-  using detail::seconds_text;
+  using Clock = SteadyClock;
   config.validate();
   GOFRESH_EXPECTS(!data.empty(), "build_graph: the dataset has no episodes");
   BasicReachabilityGraph<Storage> result;

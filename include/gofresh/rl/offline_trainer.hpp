@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "gofresh/core/archive.hpp"
+#include "gofresh/core/clock.hpp"
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
 #include "gofresh/core/random.hpp"
@@ -179,10 +180,6 @@ class OfflineTrainer {
   }
 
  private:
-  static double seconds_since(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  }
-
   Agent* agent_;
   R* relabeler_;
   ReplayBuffer* buffer_;
