@@ -75,7 +75,7 @@ if(GOFRESH_BUILD_TESTS)
   endif()
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
-    PASS_REGULAR_EXPRESSION "\"episodes\": 20")
+    PASS_REGULAR_EXPRESSION "\"episodes\": 20.*\"actions_within_unit_range\": true")
   add_test(NAME example_custom_reachability_model
     COMMAND custom_reachability_model --episodes 50 --length 200)
   set_tests_properties(example_custom_reachability_model PROPERTIES
@@ -168,6 +168,9 @@ if(GOFRESH_BUILD_TESTS)
     --eval-only --sac-alpha 0.5)
   set_tests_properties(example_umaze_tiny_eval_untrained PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
+  gofresh_expect_error(example_custom_reachability_model_bad_option
+    "custom_reachability_model: error: --radius: 'wide' is not a positive number"
+    $<TARGET_FILE:custom_reachability_model> --radius wide)
   gofresh_expect_error(example_dataset_info_bad_path "error: .*missing: no such file"
     $<TARGET_FILE:dataset_info> ${_work}/missing)
   gofresh_expect_error(example_dataset_info_bad_file "error: .*savez.npz: no entry 'observations'"

@@ -172,7 +172,9 @@ if(GOFRESH_INSTALL AND NOT GOFRESH_SANITIZE)
   # The installed package alone builds the examples that need nothing else.
   set(_examples "")
   if(GOFRESH_BUILD_EXAMPLES)
-    set(_examples ${PROJECT_SOURCE_DIR}/examples/own_environment.cpp)
+    set(_examples ${PROJECT_SOURCE_DIR}/examples/own_environment.cpp
+      ${PROJECT_SOURCE_DIR}/examples/custom_reachability_model.cpp
+      ${PROJECT_SOURCE_DIR}/examples/dataset_info.cpp)
   endif()
   foreach(mode find_package subdirectory)
     set(_mode_examples "")
