@@ -152,7 +152,7 @@ if(GOFRESH_BUILD_TESTS)
   # own named after the goal file.
   add_test(NAME example_umaze_tiny_eval_goals
     COMMAND umaze --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
-      --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/umaze_goals.csv)
+      --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/umaze_goals.csv)
   set_tests_properties(example_umaze_tiny_eval_goals PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
     PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-umaze_goals.json")
@@ -174,11 +174,11 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_expect_error(example_dataset_info_bad_path "error: .*missing: no such file"
     $<TARGET_FILE:dataset_info> ${_work}/missing)
   gofresh_expect_error(example_dataset_info_bad_file "error: .*savez.npz: no entry 'observations'"
-    $<TARGET_FILE:dataset_info> ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz)
+    $<TARGET_FILE:dataset_info> ${PROJECT_SOURCE_DIR}/tests/fixtures/npz/savez.npz)
   gofresh_expect_error(example_umaze_bad_data "error: .*savez.npz: no entry 'observations'"
-    $<TARGET_FILE:umaze> --data ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz --out ${_work}/bad)
+    $<TARGET_FILE:umaze> --data ${PROJECT_SOURCE_DIR}/tests/fixtures/npz/savez.npz --out ${_work}/bad)
   gofresh_expect_error(example_umaze_bad_goals "error: .*savez.npz:1: .*cells|error: .*savez.npz"
-    $<TARGET_FILE:umaze> --preset tiny --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/npz/savez.npz
+    $<TARGET_FILE:umaze> --preset tiny --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/npz/savez.npz
     --out ${_work}/bad_goals)
   gofresh_expect_error(example_umaze_compare_missing "error: .*missing.json"
     $<TARGET_FILE:umaze> compare ${_work}/missing.json)
@@ -218,7 +218,7 @@ if(GOFRESH_BUILD_TESTS)
   set_tests_properties(example_umaze_compare_once PROPERTIES FIXTURES_REQUIRED umaze_gofresh
     PASS_REGULAR_EXPRESSION "counted once.*\\| gofresh \\[planner=none\\] \\| 1 \\|")
   gofresh_expect_error(example_umaze_compare_not_a_number "'/eval/final/success' is not a number"
-    $<TARGET_FILE:umaze> compare ${PROJECT_SOURCE_DIR}/tests/data/results_string_success.json)
+    $<TARGET_FILE:umaze> compare ${PROJECT_SOURCE_DIR}/tests/fixtures/results_string_success.json)
   # Contradictory or impossible requests are refused before any work.
   gofresh_expect_error(example_umaze_eval_only_stop_after "--eval-only evaluates a trained policy"
     $<TARGET_FILE:umaze> --preset tiny --eval-only --stop-after rnet --out ${_work}/contradictory)
@@ -269,12 +269,12 @@ if(GOFRESH_BUILD_TESTS)
     gofresh_expect_error(example_walker_bad_goal_name
       "walker_goal_name_latin1.csv:2: column 'name': byte 2 is not valid UTF-8"
       $<TARGET_FILE:walker> --preset tiny
-      --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/walker_goal_name_latin1.csv
+      --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/walker_goal_name_latin1.csv
       --out ${_work}/walker_bad_name)
     gofresh_expect_error(example_pusher_goal_out_of_range
       "pusher_goal_far.csv:2: column 'puck_x': 1e300 is outside \\[-0.3, 0.3\\]"
       $<TARGET_FILE:pusher> --preset tiny
-      --eval-goals ${PROJECT_SOURCE_DIR}/tests/data/pusher_goal_far.csv --out ${_work}/pusher_far)
+      --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/pusher_goal_far.csv --out ${_work}/pusher_far)
   endif()
 endif()
 

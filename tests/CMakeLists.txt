@@ -6,7 +6,7 @@ function(gofresh_add_test name)
   target_link_libraries(${name} PRIVATE gofresh_dev Catch2::Catch2WithMain)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
-    GOFRESH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    GOFRESH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   # Tests tagged [.slow] stay out of the default run; `<exe> [slow]` runs them. The sanitizer
   # build skips the [learning] tests: long numeric training loops that the Release run covers.
   # A negated filter alone would also select hidden tests, hence the explicit ~[.].
@@ -55,9 +55,9 @@ target_include_directories(fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 add_test(NAME hostile_corpus COMMAND make_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 set_tests_properties(hostile_corpus PROPERTIES FIXTURES_SETUP hostile_corpus)
 add_test(NAME fuzz_readers COMMAND fuzz_readers -runs=200000 -max_total_time=45 -seed=1
-  ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/data/npz
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/ogbench.npz ${CMAKE_CURRENT_SOURCE_DIR}/data/walker_goals.csv
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/pusher_goals.csv)
+  ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/npz
+  ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/ogbench.npz ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/walker_goals.csv
+  ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/pusher_goals.csv)
 set_tests_properties(fuzz_readers PROPERTIES FIXTURES_REQUIRED hostile_corpus
   PASS_REGULAR_EXPRESSION "none crashed")
 if(GOFRESH_FUZZ)
@@ -68,6 +68,11 @@ if(GOFRESH_FUZZ)
   target_compile_options(fuzz_readers_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_readers_libfuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+gofresh_add_test(data_test
+  data/episode_dataset_test.cpp
+  data/observation_normalizer_test.cpp
+  data/replay_buffer_test.cpp)
 
 gofresh_add_test(reachability_test
   reachability/pair_sampler_test.cpp
@@ -80,16 +85,23 @@ gofresh_add_test(graph_test
   graph/planner_test.cpp
   graph/memory_query_test.cpp
   graph/diagnostics_test.cpp
+  graph/node_selection_test.cpp
+  graph/nearest_nodes_test.cpp
+  graph/trajectory_consistency_test.cpp
+  graph/graph_file_test.cpp
   graph/builder_test.cpp)
 
 gofresh_add_test(relabel_test
-  relabel/relabel_test.cpp)
+  relabel/concepts_test.cpp
+  relabel/graph_reward_test.cpp
+  relabel/hindsight_test.cpp
+  relabel/actionable_models_test.cpp
+  relabel/oracle_test.cpp)
 
 gofresh_add_test(rl_test
   rl/concepts_test.cpp
   rl/networks_test.cpp
-  rl/sac_test.cpp
-  rl/observation_normalizer_test.cpp)
+  rl/sac_test.cpp)
 
 gofresh_add_test(envs_test
   envs/point_umaze_test.cpp

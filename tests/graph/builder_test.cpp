@@ -4,15 +4,14 @@
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/graph/builder.hpp>
-#include <gofresh/graph/graph_file.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 
-#include "support/temp_dir.hpp"
-#include "support/toy_data.hpp"
-
 #include <algorithm>
 #include <atomic>
+#include <vector>
+
+#include "support/graph_toys.hpp"
 
 using gofresh::Direction;
 using gofresh::EpisodeDataset;
@@ -20,45 +19,11 @@ using gofresh::Index;
 using gofresh::Matrix;
 using gofresh::RowVector;
 using gofresh::Vertex;
+using gofresh::test::node_states;
+using gofresh::test::random_walks;
+using DriftModel = gofresh::test::RightDriftModel;
 
 namespace {
-
-using gofresh::test::random_walks;
-
-// A directed user model: reachable within 1 of a + (0.3, 0).
-struct DriftModel : gofresh::test::DriftModel {
-  DriftModel() : gofresh::test::DriftModel{.radius = 1.0f, .drift = 0.3f} {}
-};
-
-// The sequential scan of the definition, for comparison.
-std::vector<Index> sequential_nodes(const DriftModel& m, const EpisodeDataset& d,
-                                    const gofresh::GraphBuilderConfig& c) {
-  std::vector<Index> nodes;
-  gofresh::Rng replace = gofresh::Rng(c.seed).split(1);
-  for (Index s = 0; s < d.num_states(); ++s) {
-    const Matrix<float> x = d.observation(s);
-    bool novel = true;
-    for (const Index n : nodes) {
-      const Matrix<float> y = d.observation(n);
-      if (m.logits(x, y)(0) > 0 || m.logits(y, x)(0) > 0) {
-        novel = false;
-        break;
-      }
-    }
-    if (!novel) continue;
-    if (static_cast<Index>(nodes.size()) < c.capacity)
-      nodes.push_back(s);
-    else if (c.overflow == gofresh::NodeOverflow::kReplaceRandom)
-      nodes[static_cast<std::size_t>(gofresh::uniform_int(replace, 0, c.capacity - 1))] = s;
-  }
-  return nodes;
-}
-
-std::vector<Index> node_states(const gofresh::ReachabilityGraph& g) {
-  std::vector<Index> out;
-  for (const auto& n : g.graph.nodes()) out.push_back(n.state);
-  return out;
-}
 
 // The same drift model written by a user with the fast hooks of FastReachabilityModel. It
 // counts the calls of each path, so a test can tell which one the builder took.
@@ -91,20 +56,47 @@ struct FastDriftModel : DriftModel {
 static_assert(gofresh::FastReachabilityModel<FastDriftModel>);
 static_assert(!gofresh::FastReachabilityModel<DriftModel>);
 
-}  // namespace
-
-TEST_CASE("build_graph: node selection equals the sequential definition", "[graph][builder]") {
-  const DriftModel model;
-  const auto data = random_walks(30, 40, 1);
-  for (const auto overflow : {gofresh::NodeOverflow::kStop, gofresh::NodeOverflow::kReplaceRandom})
-    for (const Index capacity : {Index{5}, Index{1000}}) {
-      const gofresh::GraphBuilderConfig config{
-          .capacity = capacity, .overflow = overflow, .seed = 4};
-      const auto g = gofresh::build_graph(model, data, config);
-      INFO("capacity " << capacity << " overflow " << static_cast<int>(overflow));
-      CHECK(node_states(g) == sequential_nodes(model, data, config));
-    }
+gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs,
+                                       std::uint64_t seed) {
+  gofresh::Rng rng(seed);
+  gofresh::SiameseRNet<float> net(gofresh::envs::umaze_rnet_config(), rng);
+  const gofresh::PairSampler sampler(data, {.tau_reach = 5});
+  const auto history = gofresh::train_rnet(
+      net, data, sampler,
+      {.epochs = epochs, .train_pairs = pairs, .val_pairs = 20000, .seed = seed});
+  REQUIRE(history.back().val_accuracy > 0.9);
+  return gofresh::build_graph(net.fold(), data, {.capacity = 1000, .seed = seed});
 }
+
+// The graph follows the U: no edge through a wall, hops ranked like the room-aware oracle
+// distance, and from the start room the rooms come in the order of the U.
+void check_follows_the_maze(const gofresh::ReachabilityGraph& g) {
+  const auto q = gofresh::envs::umaze_graph_quality(g);
+  const auto& h = q.median_hops_from_start_room;
+  INFO("nodes per room " << q.nodes_per_room[0] << " " << q.nodes_per_room[1] << " "
+                         << q.nodes_per_room[2] << " " << q.nodes_per_room[3]);
+  INFO("median hops from room 1 to rooms 1-4: " << h[0] << " " << h[1] << " " << h[2] << " "
+                                                << h[3]);
+  INFO("rank correlation " << q.oracle.rank_correlation << ", far edges " << q.oracle.far_edges
+                           << " of " << q.oracle.edges);
+  for (const Index nodes : q.nodes_per_room) CHECK(nodes > 20);
+  CHECK(q.non_adjacent_room_edges == 0);
+  CHECK(q.oracle.far_edges == 0);
+  CHECK(q.oracle.rank_correlation > 0.9);
+  CHECK(h[1] >= h[0] + 1);
+  CHECK(h[2] >= h[1] + 1);
+  CHECK(h[3] >= h[2] + 1);
+}
+
+// With the default rules (the argmax over the 2 nearest embeddings, nearest nodes made to agree
+// with the trajectories) on a tenth of the paper's data and a tenth of its RNet budget. The
+// paper's rule (argmax over all nodes) gives shortcut edges through the walls on some seeds at
+// this size (571 on seed 1). Measured with the default rules over seeds 1-6 and 1-4 of this
+// size, built with -ffp-contract=off and portably (-march=x86-64), and seeds 0-7 built
+// natively: no edge between non-adjacent rooms, rank correlation 0.956-0.971, median hops from
+// room 1 3 / 5 / 7-8 / 10-11.
+
+}  // namespace
 
 TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[graph][builder]") {
   const DriftModel model;
@@ -166,122 +158,6 @@ TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[gr
   CHECK(d.nn_in == expected.in);
 }
 
-TEST_CASE("nearest_nodes: candidates restrict the argmax to the K nearest embeddings",
-          "[graph][builder]") {
-  // Integer embeddings: distances are exact, so ties at the K-th distance are common and all of
-  // them are candidates. The drifting model's argmax is not the nearest node, so the
-  // restriction matters.
-  const DriftModel model;
-  gofresh::Rng rng(12);
-  auto grid = [&](Index cols) {
-    Matrix<float> m(2, cols);
-    for (Index i = 0; i < m.size(); ++i)
-      m.data()[i] = static_cast<float>(gofresh::uniform_int(rng, -5, 5));
-    return m;
-  };
-  const Matrix<float> states = grid(600);
-  const Matrix<float> nodes = grid(40);
-  const Index n = nodes.cols();
-  auto first_max = [](const RowVector<float>& v, const std::vector<bool>& allowed) {
-    Index best = -1;
-    for (Index j = 0; j < v.size(); ++j)
-      if (allowed[static_cast<std::size_t>(j)] && (best < 0 || v(j) > v(best))) best = j;
-    return static_cast<Vertex>(best);
-  };
-  for (const Index k : {Index{1}, Index{3}, Index{8}, n, n + 10}) {
-    gofresh::set_num_threads(1);
-    const auto one = gofresh::nearest_nodes(model, states, nodes, true, k);
-    gofresh::set_num_threads(2);
-    const auto two = gofresh::nearest_nodes(model, states, nodes, true, k);
-    CHECK(one.out == two.out);
-    CHECK(one.in == two.in);
-    for (Index s = 0; s < states.cols(); ++s) {
-      const RowVector<float> dist = (nodes.colwise() - states.col(s)).colwise().squaredNorm();
-      RowVector<float> sorted = dist;
-      std::sort(sorted.data(), sorted.data() + n);
-      const float radius = sorted(std::min(k, n) - 1);
-      std::vector<bool> allowed(static_cast<std::size_t>(n));
-      for (Index j = 0; j < n; ++j) allowed[static_cast<std::size_t>(j)] = dist(j) <= radius;
-      const Matrix<float> x = states.col(s).replicate(1, n);
-      INFO("k = " << k << ", state " << s);
-      REQUIRE(two.out[static_cast<std::size_t>(s)] == first_max(model.logits(x, nodes), allowed));
-      REQUIRE(two.in[static_cast<std::size_t>(s)] == first_max(model.logits(nodes, x), allowed));
-    }
-  }
-  // K >= the node count is the unrestricted argmax.
-  const auto all = gofresh::nearest_nodes(model, states, nodes);
-  const auto wide = gofresh::nearest_nodes(model, states, nodes, true, n);
-  CHECK(all.out == wide.out);
-  CHECK(all.in == wide.in);
-  CHECK_THROWS_WITH(gofresh::nearest_nodes(model, states, nodes, true, -1),
-                    Catch::Matchers::Contains("candidates"));
-  CHECK_THROWS_WITH((gofresh::GraphBuilderConfig{.nearest_candidates = -2}.validate()),
-                    Catch::Matchers::Contains("nearest_candidates"));
-}
-
-TEST_CASE("make_trajectory_consistent: a node's states from behind a wall go back",
-          "[graph][builder]") {
-  // Walks along x on two sides of a wall: episodes 0-9 at y = 0 (side A), 10-19 at y = 5
-  // (side B). Nodes every 4 units on each side (A: 0..5, B: 6..11), each made from a state of
-  // its side; states take the node of their side's cell, except that A's states with x in
-  // [8, 12) take B's node there (node 8), as an embedding blind to the wall would make them.
-  EpisodeDataset data(2, 2);
-  gofresh::Rng rng(5);
-  for (Index e = 0; e < 20; ++e) {
-    Matrix<float> obs(2, 201), act(2, 200);
-    obs.col(0) << gofresh::uniform(rng, 0.f, 23.f), e < 10 ? 0.f : 5.f;
-    for (Index t = 0; t < 200; ++t) {
-      act.col(t) << gofresh::uniform(rng, -2.f, 2.f), 0.f;
-      obs.col(t + 1) = obs.col(t) + act.col(t);
-      obs(0, t + 1) = std::clamp(obs(0, t + 1), 0.f, 23.9f);
-    }
-    data.add_episode(obs, act);
-  }
-  auto cell = [](float x) { return static_cast<Vertex>(x / 4); };  // 0..5
-  gofresh::NearestNodes nn;
-  std::vector<Index> node_states(12, -1);
-  for (Index s = 0; s < data.num_states(); ++s) {
-    const auto o = data.observation(s);
-    const bool b = o(1) > 1;
-    const Vertex v = cell(o(0)) + (b || (o(0) >= 8 && o(0) < 12) ? 6 : 0);
-    nn.out.push_back(v);
-    auto& own = node_states[static_cast<std::size_t>(cell(o(0)) + (b ? 6 : 0))];
-    if (own < 0 && (b || cell(o(0)) != 2)) own = s;
-  }
-  node_states[2] = 0;  // A's node 2 has no states left; any state of A will do
-  nn.in = nn.out;
-  const auto before = nn;
-  const auto moved = gofresh::make_trajectory_consistent(data, nn, node_states);
-  CHECK(moved.states_reassigned > 0);
-  CHECK(moved.nodes_with_foreign_visits == 1);
-  CHECK(nn.in == nn.out);
-  for (Index s = 0; s < data.num_states(); ++s) {
-    const auto i = static_cast<std::size_t>(s);
-    const bool b = data.observation(s)(1) > 1;
-    INFO("state " << s << " at x = " << data.observation(s)(0));
-    if (b) {
-      REQUIRE(nn.out[i] == before.out[i]);  // the node's own side keeps its states
-    } else {
-      REQUIRE(nn.out[i] < 6);  // no state of A is left with a node of B
-      // Moved states go to the node they came from or go to, a neighbour of node 8's cell.
-      if (before.out[i] == 8)
-        REQUIRE((nn.out[i] == 1 || nn.out[i] == 3));
-      else
-        REQUIRE(nn.out[i] == before.out[i]);
-    }
-  }
-  // The graph on the repaired nodes has no edge between the sides.
-  const auto edges = gofresh::build_edges(data, nn, 12, {});
-  for (Vertex u = 0; u < 12; ++u)
-    for (const Vertex v : edges.adjacency.out_edges(u)) REQUIRE((u < 6) == (v < 6));
-  // Nearest nodes that agree with the trajectories stay as they are.
-  auto again = nn;
-  CHECK(gofresh::make_trajectory_consistent(data, again, node_states).states_reassigned == 0);
-  CHECK(again.out == nn.out);
-  CHECK_THROWS_WITH(gofresh::make_trajectory_consistent(random_walks(2, 5, 1), nn, node_states),
-                    Catch::Matchers::Contains("nearest nodes for"));
-}
-
 TEST_CASE("build_graph: a user model with the fast hooks gets the fast path, same graph",
           "[graph][builder][concepts]") {
   const auto data = random_walks(30, 40, 2);
@@ -330,78 +206,6 @@ TEST_CASE("build_graph: deterministic across thread counts, subsampling included
   CHECK(one.stats.transitions_used < data.num_transitions() / 2);
 }
 
-TEST_CASE("graph: save/load round trip and npz export", "[graph][builder]") {
-  gofresh::test::TempDir dir;
-  const DriftModel model;
-  const auto data = random_walks(20, 30, 6);
-  const auto g = gofresh::build_graph(model, data, {.capacity = 1000});
-  gofresh::save_graph(dir / "g.bin", g);
-  const auto back = gofresh::load_graph(dir / "g.bin");
-  CHECK(node_states(back) == node_states(g));
-  CHECK(back.graph.topology().targets() == g.graph.topology().targets());
-  CHECK(back.provenance.transitions == g.provenance.transitions);
-  CHECK(back.paths.hop_table() == g.paths.hop_table());
-  CHECK(back.nn_in == g.nn_in);
-  CHECK(back.node_observations() == g.node_observations());
-  std::string bytes = gofresh::read_file(dir / "g.bin");
-  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 4);
-  gofresh::write_file_atomic(dir / "bad.bin", bytes);
-  CHECK_THROWS_WITH(gofresh::load_graph(dir / "bad.bin"), Catch::Matchers::Contains("checksum"));
-
-  gofresh::export_graph_npz(dir / "g.npz", g);
-  const auto npz = gofresh::io::read_npz(dir / "g.npz");
-  const Vertex n = g.num_nodes();
-  CHECK(npz.at("node_obs", {n, 2}).size() == 2 * n);
-  CHECK(npz.at("edges", {g.graph.num_edges(), 2}).size() == 2 * g.graph.num_edges());
-  const auto hops = npz.at("hops", {n, n}).as_matrix<int>();  // hops(col = from, row = to)
-  for (Vertex a = 0; a < n; ++a)
-    for (Vertex b = 0; b < n; ++b) REQUIRE(hops(b, a) == g.paths.hops(a, b));
-  CHECK(npz.at("nn_out", {data.num_states()}).size() == data.num_states());
-}
-
-namespace {
-
-gofresh::ReachabilityGraph umaze_graph(const EpisodeDataset& data, Index epochs, Index pairs,
-                                       std::uint64_t seed) {
-  gofresh::Rng rng(seed);
-  gofresh::SiameseRNet<float> net(gofresh::envs::umaze_rnet_config(), rng);
-  const gofresh::PairSampler sampler(data, {.tau_reach = 5});
-  const auto history = gofresh::train_rnet(
-      net, data, sampler,
-      {.epochs = epochs, .train_pairs = pairs, .val_pairs = 20000, .seed = seed});
-  REQUIRE(history.back().val_accuracy > 0.9);
-  return gofresh::build_graph(net.fold(), data, {.capacity = 1000, .seed = seed});
-}
-
-// The graph follows the U: no edge through a wall, hops ranked like the room-aware oracle
-// distance, and from the start room the rooms come in the order of the U.
-void check_follows_the_maze(const gofresh::ReachabilityGraph& g) {
-  const auto q = gofresh::envs::umaze_graph_quality(g);
-  const auto& h = q.median_hops_from_start_room;
-  INFO("nodes per room " << q.nodes_per_room[0] << " " << q.nodes_per_room[1] << " "
-                         << q.nodes_per_room[2] << " " << q.nodes_per_room[3]);
-  INFO("median hops from room 1 to rooms 1-4: " << h[0] << " " << h[1] << " " << h[2] << " "
-                                                << h[3]);
-  INFO("rank correlation " << q.oracle.rank_correlation << ", far edges " << q.oracle.far_edges
-                           << " of " << q.oracle.edges);
-  for (const Index nodes : q.nodes_per_room) CHECK(nodes > 20);
-  CHECK(q.non_adjacent_room_edges == 0);
-  CHECK(q.oracle.far_edges == 0);
-  CHECK(q.oracle.rank_correlation > 0.9);
-  CHECK(h[1] >= h[0] + 1);
-  CHECK(h[2] >= h[1] + 1);
-  CHECK(h[3] >= h[2] + 1);
-}
-
-}  // namespace
-
-// With the default rules (the argmax over the 2 nearest embeddings, nearest nodes made to agree
-// with the trajectories) on a tenth of the paper's data and a tenth of its RNet budget. The
-// paper's rule (argmax over all nodes) gives shortcut edges through the walls on some seeds at
-// this size (571 on seed 1). Measured with the default rules over seeds 1-6 and 1-4 of this
-// size, built with -ffp-contract=off and portably (-march=x86-64), and seeds 0-7 built
-// natively: no edge between non-adjacent rooms, rank correlation 0.956-0.971, median hops from
-// room 1 3 / 5 / 7-8 / 10-11.
 TEST_CASE("build_graph on the U-maze with a trained RNet: the graph follows the maze",
           "[graph][builder][umaze][learning]") {
   const auto data =

@@ -27,7 +27,7 @@ EpisodeDataset three_dims(Rng& rng) {
 }  // namespace
 
 TEST_CASE("ObservationNormalizer: standardises varying dimensions, passes flat ones",
-          "[rl][normalizer]") {
+          "[data][normalizer]") {
   Rng rng(3);
   const EpisodeDataset data = three_dims(rng);
   const ObservationNormalizer z = ObservationNormalizer::fit(data);
@@ -52,7 +52,7 @@ TEST_CASE("ObservationNormalizer: standardises varying dimensions, passes flat o
 }
 
 TEST_CASE("ObservationNormalizer: the normalized dataset keeps episodes, actions and indices",
-          "[rl][normalizer]") {
+          "[data][normalizer]") {
   Rng rng(5);
   const EpisodeDataset data = three_dims(rng);
   const ObservationNormalizer z = ObservationNormalizer::fit(data);
@@ -70,7 +70,8 @@ TEST_CASE("ObservationNormalizer: the normalized dataset keeps episodes, actions
   CHECK(id(Matrix<float>(data.observations())) == Matrix<float>(data.observations()));
 }
 
-TEST_CASE("ObservationNormalizer: bad input is refused with the sizes named", "[rl][normalizer]") {
+TEST_CASE("ObservationNormalizer: bad input is refused with the sizes named",
+          "[data][normalizer]") {
   CHECK_THROWS_WITH(ObservationNormalizer::fit(EpisodeDataset(3, 1)),
                     Catch::Contains("no episodes"));
   const ObservationNormalizer z = ObservationNormalizer::identity(3);
