@@ -80,6 +80,12 @@ if(GOFRESH_BUILD_TESTS)
     COMMAND custom_reachability_model --episodes 50 --length 200)
   set_tests_properties(example_custom_reachability_model PROPERTIES
     PASS_REGULAR_EXPRESSION "hops from the start to room 4")
+  # The augmentation ablations run and are recorded in the run's settings.
+  add_test(NAME example_umaze_tiny_no_augmentation
+    COMMAND sh -c "\"$0\" --preset tiny --seed 4 --subgoals false --edge-augmentation false --out \"$1\" && cat \"$1\"/gofresh/results.json"
+      $<TARGET_FILE:umaze> ${_work}/ablation)
+  set_tests_properties(example_umaze_tiny_no_augmentation PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"edge_augmentation\": false.*\"subgoals\": false")
   add_test(NAME example_umaze_tiny_graph
     COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph)
   set_tests_properties(example_umaze_tiny_graph PROPERTIES RESOURCE_LOCK umaze_tiny_graph

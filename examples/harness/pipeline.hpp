@@ -250,6 +250,10 @@ struct Preset {
   /// The weight w of GO-FRESH's RNet reward term, when the budget calls for another than the
   /// reference's (1 for the maze and the walker, 100 for the pusher).
   std::optional<double> rnet_weight = std::nullopt;
+  /// GO-FRESH's sub-goal and edge augmentations (GoFreshConfig::subgoals / edges), when an
+  /// ablation turns one off (the reference: both on).
+  std::optional<bool> subgoals = std::nullopt;
+  std::optional<bool> edges = std::nullopt;
 };
 
 /// The reference's per-environment hyper-parameters of its "ours" and "baseline" configs.
@@ -287,6 +291,8 @@ inline PolicySettings policy_settings_for(Method method, const Preset& p,
   if (p.sac_lr) s.sac.lr = *p.sac_lr;
   if (p.reward_temperature && uses_rnet(method)) s.gofresh.temperature = *p.reward_temperature;
   if (p.rnet_weight && uses_rnet(method)) s.gofresh.rnet_weight = *p.rnet_weight;
+  if (p.subgoals && uses_rnet(method)) s.gofresh.subgoals = *p.subgoals;
+  if (p.edges && uses_rnet(method)) s.gofresh.edges = *p.edges;
   if (p.sac_alpha) s.sac.alpha = *p.sac_alpha;
   s.normalize_observations = p.normalize_observations;
   s.relative_goal_dims = p.relative_goal_dims;
@@ -304,6 +310,7 @@ struct PipelineOptions {
   std::optional<double> sac_lr;
   std::optional<double> reward_temperature;
   std::optional<double> rnet_weight;
+  std::optional<bool> subgoals, edge_augmentation;
   std::optional<double> sac_alpha;
   std::optional<bool> normalize_observations;
   std::optional<Index> relative_goal_dims;
@@ -378,6 +385,12 @@ inline void add_pipeline_options(CLI::App& app, PipelineOptions& o, const std::s
                  "override the weight w of GO-FRESH's RNet reward term "
                  "w (sigmoid(logit / T) - 1) (the reference's is 1, 100 for the pusher)")
       ->check(positive_float);
+  app.add_option("--subgoals", o.subgoals,
+                 "GO-FRESH's sub-goal augmentation: goals along the graph path, rewarded "
+                 "(default true, as the paper; false for the ablation)");
+  app.add_option("--edge-augmentation", o.edge_augmentation,
+                 "GO-FRESH's edge augmentation: dataset transitions of the path's edges "
+                 "(default true, as the paper; false for the ablation)");
   app.add_option("--nearest-candidates", o.nearest_candidates,
                  cat("graph: NN_out/NN_in over the K nodes nearest in embedding space (default ",
                      kDefaultNearestCandidates, "; 0: all nodes, the paper's rule)"))
@@ -556,6 +569,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.sac_lr) p.sac_lr = *o.sac_lr;
   if (o.reward_temperature) p.reward_temperature = *o.reward_temperature;
   if (o.rnet_weight) p.rnet_weight = *o.rnet_weight;
+  if (o.subgoals) p.subgoals = *o.subgoals;
+  if (o.edge_augmentation) p.edges = *o.edge_augmentation;
   if (o.sac_alpha) p.sac_alpha = *o.sac_alpha;
   if (o.normalize_observations) p.normalize_observations = *o.normalize_observations;
   if (o.relative_goal_dims) p.relative_goal_dims = *o.relative_goal_dims;
@@ -593,6 +608,8 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const PipelineOptions& o, const
   if (o.sac_lr) policy_overrides["sac_lr"] = *o.sac_lr;
   if (o.reward_temperature) policy_overrides["reward_temperature"] = *o.reward_temperature;
   if (o.rnet_weight) policy_overrides["rnet_weight"] = *o.rnet_weight;
+  if (o.subgoals) policy_overrides["subgoals"] = *o.subgoals;
+  if (o.edge_augmentation) policy_overrides["edge_augmentation"] = *o.edge_augmentation;
   if (o.sac_alpha) policy_overrides["sac_alpha"] = *o.sac_alpha;
   if (o.normalize_observations)
     policy_overrides["normalize_observations"] = *o.normalize_observations;
