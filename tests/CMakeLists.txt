@@ -144,18 +144,28 @@ function(gofresh_add_compile_fail_cases name source count)
   endforeach()
 endfunction()
 
-gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
-gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
-gofresh_add_compile_fail_test(actor_concept compile_fail/actor_concept.cpp)
-gofresh_add_compile_fail_test(fast_reachability_hooks compile_fail/fast_reachability_hooks.cpp)
-gofresh_add_compile_fail_test(graph_storage_concept compile_fail/graph_storage_concept.cpp)
-gofresh_add_compile_fail_test(relabeler_concept compile_fail/relabeler_concept.cpp)
-gofresh_add_compile_fail_test(goal_environment_concept compile_fail/goal_environment_concept.cpp)
-gofresh_add_compile_fail_test(model_scalar compile_fail/model_scalar.cpp)
-gofresh_add_compile_fail_cases(temporaries compile_fail/temporaries.cpp 3)
+# What compiles (the concepts' errors here, each header on its own below) depends on the
+# compiler, not on the build's flags: the native build checks it, and the portable and sanitizer
+# builds, which run the same tests in other bits, skip it.
+set(_compile_checks OFF)
+if(GOFRESH_NATIVE AND NOT GOFRESH_SANITIZE)
+  set(_compile_checks ON)
+endif()
+
+if(_compile_checks)
+  gofresh_add_compile_fail_test(layer_concept compile_fail/layer_concept.cpp)
+  gofresh_add_compile_fail_test(reachability_concept compile_fail/reachability_concept.cpp)
+  gofresh_add_compile_fail_test(actor_concept compile_fail/actor_concept.cpp)
+  gofresh_add_compile_fail_test(fast_reachability_hooks compile_fail/fast_reachability_hooks.cpp)
+  gofresh_add_compile_fail_test(graph_storage_concept compile_fail/graph_storage_concept.cpp)
+  gofresh_add_compile_fail_test(relabeler_concept compile_fail/relabeler_concept.cpp)
+  gofresh_add_compile_fail_test(goal_environment_concept compile_fail/goal_environment_concept.cpp)
+  gofresh_add_compile_fail_test(model_scalar compile_fail/model_scalar.cpp)
+  gofresh_add_compile_fail_cases(temporaries compile_fail/temporaries.cpp 3)
+endif()
 
 # Every public header compiles on its own.
-if(NOT GOFRESH_SANITIZE)
+if(_compile_checks)
   file(GLOB_RECURSE _headers RELATIVE ${PROJECT_SOURCE_DIR}/include
     ${PROJECT_SOURCE_DIR}/include/gofresh/*.hpp)
   set(_sources)
@@ -175,8 +185,9 @@ if(NOT GOFRESH_SANITIZE)
   endif()
 endif()
 
-# The package works from an install (find_package) and from a source tree (add_subdirectory).
-if(GOFRESH_INSTALL AND NOT GOFRESH_SANITIZE)
+# The package works from an install (find_package) and from a source tree (add_subdirectory);
+# checked with the compile checks above, in the native build.
+if(GOFRESH_INSTALL AND _compile_checks)
   set(_prefix ${CMAKE_BINARY_DIR}/consumer/prefix)
   add_test(NAME consumer_install
     COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${_prefix})
