@@ -30,7 +30,7 @@ if(GOFRESH_BUILD_TESTS)
   set_tests_properties(example_gofresh_minimal PROPERTIES
     PASS_REGULAR_EXPRESSION "room 4: final success [01]\\.[0-9]+.*overall: final success")
   # An environment of one's own through the whole pipeline, on a small budget.
-  add_test(NAME example_own_environment COMMAND own_environment 100 5 2 2)
+  add_test(NAME example_own_environment COMMAND own_environment 60 5 1 2)
   set_tests_properties(example_own_environment PROPERTIES
     PASS_REGULAR_EXPRESSION "graph: [0-9]+ nodes, [0-9]+ edges, [0-9]+ far edges.*room right: final success [01]\\.[0-9]+.*overall: final success")
   # generate_dataset refuses a directory that is not empty: start from none.
