@@ -31,28 +31,34 @@ using nlohmann::json;
 Preset preset(const std::string& name) {
   const gofresh::GraphBuilderConfig graph{.capacity = 1000};
   if (name == "paper")
-    return {10000,
-            200,
-            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            graph,
-            {.epochs = 1001, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 20},
-            1000000,
-            500};
+    return {.episodes = 10000,
+            .length = 200,
+            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            .graph = graph,
+            .trainer = {.epochs = 1001,
+                        .updates_per_epoch = 1000,
+                        .batch_size = 2048,
+                        .eval_interval = 20},
+            .buffer_capacity = 1000000,
+            .eval_episodes = 500};
   if (name == "small")
-    return {10000,
-            200,
-            {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            graph,
-            {.epochs = 200, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
-            1000000,
-            500};
-  return {50,
-          50,
-          {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
-          graph,
-          {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
-          20000,
-          50};
+    return {.episodes = 10000,
+            .length = 200,
+            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            .graph = graph,
+            .trainer = {.epochs = 200,
+                        .updates_per_epoch = 1000,
+                        .batch_size = 256,
+                        .eval_interval = 20},
+            .buffer_capacity = 1000000,
+            .eval_episodes = 500};
+  return {.episodes = 50,
+          .length = 50,
+          .rnet = {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
+          .graph = graph,
+          .trainer = {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
+          .buffer_capacity = 20000,
+          .eval_episodes = 50};
 }
 
 void report(const json& results) {

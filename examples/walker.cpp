@@ -30,28 +30,34 @@ using nlohmann::json;
 // episodes and 100k updates at batch 256. tiny: a smoke run.
 Preset preset(const std::string& name) {
   if (name == "paper")
-    return {10000,
-            1000,
-            {.lr = 3e-4, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            {.capacity = 10000},
-            {.epochs = 1001, .updates_per_epoch = 1000, .batch_size = 2048, .eval_interval = 20},
-            1000000,
-            500};
+    return {.episodes = 10000,
+            .length = 1000,
+            .rnet = {.lr = 3e-4, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
+            .graph = {.capacity = 10000},
+            .trainer = {.epochs = 1001,
+                        .updates_per_epoch = 1000,
+                        .batch_size = 2048,
+                        .eval_interval = 20},
+            .buffer_capacity = 1000000,
+            .eval_episodes = 500};
   if (name == "small")
-    return {200,
-            1000,
-            {.lr = 3e-4, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
-            {.capacity = 10000},
-            {.epochs = 100, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 25},
-            1000000,
-            240};
-  return {20,
-          100,
-          {.lr = 3e-4, .epochs = 1, .train_pairs = 5000, .val_pairs = 1000},
-          {.capacity = 200},
-          {.epochs = 2, .updates_per_epoch = 10, .batch_size = 128, .eval_interval = 1},
-          20000,
-          12};
+    return {.episodes = 200,
+            .length = 1000,
+            .rnet = {.lr = 3e-4, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
+            .graph = {.capacity = 10000},
+            .trainer = {.epochs = 100,
+                        .updates_per_epoch = 1000,
+                        .batch_size = 256,
+                        .eval_interval = 25},
+            .buffer_capacity = 1000000,
+            .eval_episodes = 240};
+  return {.episodes = 20,
+          .length = 100,
+          .rnet = {.lr = 3e-4, .epochs = 1, .train_pairs = 5000, .val_pairs = 1000},
+          .graph = {.capacity = 200},
+          .trainer = {.epochs = 2, .updates_per_epoch = 10, .batch_size = 128, .eval_interval = 1},
+          .buffer_capacity = 20000,
+          .eval_episodes = 12};
 }
 
 void report(const json& results) {
