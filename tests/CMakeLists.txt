@@ -115,32 +115,27 @@ if(GOFRESH_HAS_MUJOCO)
 endif()
 
 # Compile-fail tests: each source must compile as is (the positive control) and must fail to
-# compile with GOFRESH_COMPILE_FAIL defined.
+# compile with GOFRESH_COMPILE_FAIL defined. One check is one object target built by a test.
+function(gofresh_add_compile_check test source will_fail)
+  add_library(${test} OBJECT EXCLUDE_FROM_ALL ${source})
+  target_link_libraries(${test} PRIVATE gofresh)
+  if(ARGN)
+    target_compile_definitions(${test} PRIVATE ${ARGN})
+  endif()
+  add_test(NAME ${test} COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${test})
+  set_tests_properties(${test} PROPERTIES WILL_FAIL ${will_fail} RESOURCE_LOCK cmake_build)
+endfunction()
+
 function(gofresh_add_compile_fail_test name source)
-  foreach(kind pass fail)
-    add_library(${name}_${kind} OBJECT EXCLUDE_FROM_ALL ${source})
-    target_link_libraries(${name}_${kind} PRIVATE gofresh)
-    add_test(NAME ${name}_${kind}
-      COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_${kind})
-  endforeach()
-  target_compile_definitions(${name}_fail PRIVATE GOFRESH_COMPILE_FAIL)
-  set_tests_properties(${name}_fail PROPERTIES WILL_FAIL TRUE)
-  set_tests_properties(${name}_pass ${name}_fail PROPERTIES RESOURCE_LOCK cmake_build)
+  gofresh_add_compile_check(${name}_pass ${source} FALSE)
+  gofresh_add_compile_check(${name}_fail ${source} TRUE GOFRESH_COMPILE_FAIL)
 endfunction()
 
 # The same with several failing cases, GOFRESH_COMPILE_FAIL = 1 .. count, each its own test.
 function(gofresh_add_compile_fail_cases name source count)
-  add_library(${name}_pass OBJECT EXCLUDE_FROM_ALL ${source})
-  target_link_libraries(${name}_pass PRIVATE gofresh)
-  add_test(NAME ${name}_pass COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_pass)
-  set_tests_properties(${name}_pass PROPERTIES RESOURCE_LOCK cmake_build)
+  gofresh_add_compile_check(${name}_pass ${source} FALSE)
   foreach(case RANGE 1 ${count})
-    add_library(${name}_fail${case} OBJECT EXCLUDE_FROM_ALL ${source})
-    target_link_libraries(${name}_fail${case} PRIVATE gofresh)
-    target_compile_definitions(${name}_fail${case} PRIVATE GOFRESH_COMPILE_FAIL=${case})
-    add_test(NAME ${name}_fail${case}
-      COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name}_fail${case})
-    set_tests_properties(${name}_fail${case} PROPERTIES WILL_FAIL TRUE RESOURCE_LOCK cmake_build)
+    gofresh_add_compile_check(${name}_fail${case} ${source} TRUE GOFRESH_COMPILE_FAIL=${case})
   endforeach()
 endfunction()
 

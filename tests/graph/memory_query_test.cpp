@@ -99,14 +99,21 @@ TEST_CASE("MemoryQuery: undirected memories, other candidates, bad sizes", "[gra
     REQUIRE(n.in == n.out);
     REQUIRE(n.out == undirected.nn_out[static_cast<std::size_t>(s)]);
   }
-  // An explicit rule overrides the recorded one: all nodes, as a memory built with 0.
+  // An explicit rule overrides the recorded one: all nodes on a memory built with 2, as
+  // nearest_nodes gives them with 0 candidates (and the recorded rule of a memory built with 0).
   const auto g = plain_memory(model, data, 2);
   const auto g0 = plain_memory(model, data, 0);
-  const gofresh::MemoryQuery all_nodes(g0, model, Index{0});
+  const gofresh::MemoryQuery all_nodes(g, model, Index{0});
   const gofresh::MemoryQuery recorded(g0, model);
+  const Matrix<float> emb = model.embed(Matrix<float>(data.observations()));
+  const auto expected = gofresh::nearest_nodes(model, emb, g.node_embeddings(), true, 0);
   for (Index s = 0; s < data.num_states(); s += 13) {
+    const auto i = static_cast<std::size_t>(s);
     const Vector<float> x = data.observation(s);
-    REQUIRE(all_nodes.nodes_of(x) == recorded.nodes_of(x));
+    const auto n = all_nodes.nodes_of(x);
+    REQUIRE(n.out == expected.out[i]);
+    REQUIRE(n.in == expected.in[i]);
+    REQUIRE(recorded.nodes_of(x) == gofresh::StateNodes{g0.nn_out[i], g0.nn_in[i]});
   }
   CHECK_THROWS_WITH(
       query.nodes_of(Vector<float>(Vector<float>::Zero(3))),

@@ -17,10 +17,10 @@
 namespace gofresh::envs {
 
 /// The point-mass U-maze toward goals of a fixed set (as go_fresh/eval.py of the authors'
-/// facebookresearch/go-fresh evaluates): episodes start
-/// at (0, 0, 0) plus reset noise, last `max_steps` policy steps (100), and succeed when the
-/// room-aware oracle distance to the goal is below 1. Goals are grouped by room ("1" .. "4").
-/// The goal observation is the goal pose's observation at step 0 with zero velocities.
+/// facebookresearch/go-fresh evaluates): episodes start at (0, 0, 0) plus reset noise, last
+/// `max_steps` policy steps (100), and succeed when the room-aware oracle distance to the goal is
+/// below 1. Goals are grouped by room ("1" .. "4"). The goal observation is the goal pose's
+/// observation at step 0 with zero velocities.
 class UMazeGoalEnv {
  public:
   static constexpr Index kMaxSteps = 100;

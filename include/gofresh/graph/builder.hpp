@@ -1,8 +1,7 @@
 /// @file
-/// Building the GO-FRESH graph memory from a dataset and a reachability model (paper
-/// Algorithm 1; go_fresh/rnet/memory.py of facebookresearch/go-fresh): build_graph runs the
-/// stages, each in its own
-/// header and usable alone: node_selection.hpp, nearest_nodes.hpp, trajectory_consistency.hpp
+/// Building the GO-FRESH graph memory from a dataset and a reachability model (paper Algorithm 1;
+/// go_fresh/rnet/memory.py of facebookresearch/go-fresh): build_graph runs the stages, each in its
+/// own header and usable alone: node_selection.hpp, nearest_nodes.hpp, trajectory_consistency.hpp
 /// and edges.hpp.
 #pragma once
 

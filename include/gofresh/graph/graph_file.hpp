@@ -13,6 +13,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
 #include "gofresh/io/npz.hpp"
@@ -24,6 +25,11 @@ inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
 /// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned;
 /// 3: with the builder's settings, `built_with`). Older versions still load.
 inline constexpr std::uint32_t kReachabilityGraphVersion = 3;
+
+// save_graph and load_graph list GraphBuilderConfig's fields one by one (the format is fixed per
+// version): a new field must be added to both, and to a new format version.
+static_assert(field_count<GraphBuilderConfig>() == 9,
+              "GraphBuilderConfig changed: save its new field in save_graph and load_graph");
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
 /// versioned, checksummed file, written atomically, with the caller's `label` (see

@@ -135,20 +135,18 @@ template <ReachabilityModel M>
     }
     // Resolve in order against what this chunk changed. The current nodes are the snapshot's
     // unchanged slots plus the changed slots' new states; the changed ones are scored by a query
-    // rebuilt only after a change.
+    // built when needed and dropped at every slot write.
     std::vector<Index> changed;  // slots added or replaced during this chunk
     std::vector<char> is_changed(static_cast<std::size_t>(count), 0);  // snapshot slots
     std::optional<NodeQuery<M>> fresh;
-    Index changes = 0, fresh_changes = -1;  // slot writes in this chunk, and at fresh's build
     std::vector<S> scratch;
     auto close_to_changed = [&](const Vector<S>& v) {
       if (changed.empty()) return false;
-      if (fresh_changes != changes) {
+      if (!fresh) {
         Matrix<S> m(nodes.rows(), static_cast<Index>(changed.size()));
         for (std::size_t k = 0; k < changed.size(); ++k)
           m.col(static_cast<Index>(k)) = nodes.col(changed[k]);
         fresh.emplace(model, std::move(m));
-        fresh_changes = changes;
       }
       return close_to(*fresh, v, fresh->num_nodes(), -1, scratch) >= 0;
     };
@@ -179,7 +177,7 @@ template <ReachabilityModel M>
         continue;
       }
       nodes.col(slot) = v;
-      ++changes;
+      fresh.reset();
       if (std::find(changed.begin(), changed.end(), slot) == changed.end()) {
         changed.push_back(slot);
         if (slot < count) is_changed[static_cast<std::size_t>(slot)] = 1;

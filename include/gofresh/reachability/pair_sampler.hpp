@@ -14,8 +14,7 @@
 namespace gofresh {
 
 /// How pairs are drawn; defaults are the reference's (go_fresh/rnet/dataset.py of
-/// facebookresearch/go-fresh) with the maze's
-/// tau_reach = 5.
+/// facebookresearch/go-fresh) with the maze's tau_reach = 5.
 struct PairSamplerConfig {
   Index tau_reach = 5;         ///< "reachable" means within this many environment steps
   double neg_ratio = 0.5;      ///< probability that a pair is negative

@@ -8,9 +8,8 @@
 namespace gofresh {
 
 /// Architecture of the RNet (paper appendix; go_fresh/rnet/model.py of facebookresearch/go-fresh).
-/// Each environment's
-/// preset lives beside it: envs::umaze_rnet_config(), mujoco::pusher_rnet_config(),
-/// mujoco::walker_rnet_config().
+/// Each environment's preset lives beside it: envs::umaze_rnet_config(),
+/// mujoco::pusher_rnet_config(), mujoco::walker_rnet_config().
 struct RNetConfig {
   Index obs_dim = 7;        ///< size of the observations given to the network
   Index dims_to_keep = 3;   ///< the encoder sees the first dims_to_keep entries

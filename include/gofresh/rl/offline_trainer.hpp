@@ -1,8 +1,7 @@
 /// @file
 /// The offline training loop of GO-FRESH and its baselines (go_fresh/main.py of
-/// facebookresearch/go-fresh):
-/// per epoch, refill the replay buffer with a relabeler, run SAC updates, evaluate now and
-/// then, and checkpoint so a run can resume exactly.
+/// facebookresearch/go-fresh): per epoch, refill the replay buffer with a relabeler, run SAC
+/// updates, evaluate now and then, and checkpoint so a run can resume exactly.
 #pragma once
 
 #include <chrono>

@@ -163,10 +163,9 @@ class Pusher {
 };
 
 /// The pusher as a goal-conditioned evaluation environment (as go_fresh/eval.py evaluates it):
-/// episodes
-/// of 50 steps from the fixed start toward a goal observation (hand x, hand y, puck x, puck y);
-/// the oracle distance is the puck's distance to its goal position, success is below 0.015 at
-/// the final step, and hand_distance, puck_distance and their average are reported.
+/// episodes of 50 steps from the fixed start toward a goal observation (hand x, hand y, puck x,
+/// puck y); the oracle distance is the puck's distance to its goal position, success is below 0.015
+/// at the final step, and hand_distance, puck_distance and their average are reported.
 class PusherGoalEnv {
  public:
   using Goal = std::array<double, 4>;
