@@ -263,7 +263,8 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
       throw IoError(cat(file, ": no episode with a transition (all ", episodes.size(),
                         " episodes are a single state: is 'terminals' set on every row?)"));
     obs.resize(d, states);
-    transitions.resize(act.rows(), states - static_cast<Index>(episodes.size()));
+    // One transition fewer than states in each kept episode; single-state episodes hold none.
+    transitions.resize(act.rows(), states - with_transitions);
     if (qpos.size() > 0) sim.resize(qpos.rows() + qvel.rows(), states);
     Index kept = 0;
     for (const auto& [first, last] : episodes) {
@@ -279,7 +280,6 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
       state_begin.push_back(s0 + len);
       ++kept;
     }
-    transitions.conservativeResize(Eigen::NoChange, state_begin.back() - kept);
   }
   if (state_begin.size() < 2) throw IoError(cat(file, ": no episode with a transition"));
   try {
