@@ -7,6 +7,17 @@ function(gofresh_add_example name)
   target_link_libraries(${name} PRIVATE gofresh_dev CLI11::CLI11 nlohmann_json::nlohmann_json)
 endfunction()
 
+# Each pipeline program carries its presets (presets/<program>.json) in a generated header, so
+# that it runs from anywhere; --preset FILE reads others.
+function(gofresh_embed_presets program symbol)
+  set(_json ${CMAKE_CURRENT_SOURCE_DIR}/presets/${program}.json)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_json})
+  file(READ ${_json} GOFRESH_PRESETS_JSON)
+  set(GOFRESH_PRESETS_SYMBOL ${symbol})
+  configure_file(presets/presets.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/${program}_presets.hpp @ONLY)
+  target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
 gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(gofresh_minimal gofresh_minimal.cpp)
 gofresh_add_example(generate_dataset generate_dataset.cpp)
@@ -14,15 +25,31 @@ if(GOFRESH_HAS_MUJOCO)
   target_link_libraries(generate_dataset PRIVATE gofresh_mujoco)
   gofresh_add_example(pusher pusher.cpp)
   target_link_libraries(pusher PRIVATE gofresh_mujoco)
+  gofresh_embed_presets(pusher kPusherPresets)
   gofresh_add_example(walker walker.cpp)
   target_link_libraries(walker PRIVATE gofresh_mujoco)
+  gofresh_embed_presets(walker kWalkerPresets)
 endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
+gofresh_embed_presets(umaze kUMazePresets)
 gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
 gofresh_add_example(own_environment own_environment.cpp)
 
 if(GOFRESH_BUILD_TESTS)
+  # Unit tests of the harness (examples/harness), beside the command-line runs below.
+  find_package(Catch2 2.13 REQUIRED)
+  add_executable(harness_test
+    ${PROJECT_SOURCE_DIR}/tests/harness/run_config_test.cpp
+    ${PROJECT_SOURCE_DIR}/tests/harness/presets_test.cpp
+    ${PROJECT_SOURCE_DIR}/tests/harness/stage_cache_test.cpp)
+  target_link_libraries(harness_test PRIVATE gofresh_dev Catch2::Catch2WithMain
+    nlohmann_json::nlohmann_json)
+  target_include_directories(harness_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(harness_test PRIVATE
+    GOFRESH_PRESETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
+  add_test(NAME harness_test COMMAND harness_test --order lex --warn NoAssertions)
+
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   add_test(NAME example_quickstart COMMAND quickstart)
   # The minimal pipeline with a tiny budget: 60 episodes, 2 RNet epochs, 2 policy epochs.
@@ -82,10 +109,10 @@ if(GOFRESH_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "hops from the start to room 4")
   # The augmentation ablations run and are recorded in the run's settings.
   add_test(NAME example_umaze_tiny_no_augmentation
-    COMMAND sh -c "\"$0\" --preset tiny --seed 4 --subgoals false --edge-augmentation false --out \"$1\" && cat \"$1\"/gofresh/results.json"
+    COMMAND sh -c "\"$0\" --preset tiny --seed 4 --set policy.gofresh.subgoals=false --set policy.gofresh.edges=false --out \"$1\" && cat \"$1\"/gofresh/results.json"
       $<TARGET_FILE:umaze> ${_work}/ablation)
   set_tests_properties(example_umaze_tiny_no_augmentation PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"edge_augmentation\": false.*\"subgoals\": false")
+    PASS_REGULAR_EXPRESSION "\"edges\": false,.*\"subgoals\": false")
   add_test(NAME example_umaze_tiny_graph
     COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph)
   set_tests_properties(example_umaze_tiny_graph PROPERTIES RESOURCE_LOCK umaze_tiny_graph
@@ -94,13 +121,13 @@ if(GOFRESH_BUILD_TESTS)
   # rebuilds both.
   add_test(NAME example_umaze_tiny_graph_changed
     COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph
-      --nearest-candidates 3)
+      --set graph.nearest_candidates=3)
   set_tests_properties(example_umaze_tiny_graph_changed PROPERTIES
     DEPENDS example_umaze_tiny_graph RESOURCE_LOCK umaze_tiny_graph
     PASS_REGULAR_EXPRESSION "reusing [^\n]*rnet.bin" FAIL_REGULAR_EXPRESSION "reusing [^\n]*graph.bin")
   add_test(NAME example_umaze_tiny_rnet_changed
     COMMAND umaze --preset tiny --seed 2 --out ${_work}/umaze_tiny_graph --stop-after graph
-      --nearest-candidates 3 --rnet-epochs 3)
+      --set graph.nearest_candidates=3 --rnet-epochs 3)
   set_tests_properties(example_umaze_tiny_rnet_changed PROPERTIES
     DEPENDS example_umaze_tiny_graph_changed RESOURCE_LOCK umaze_tiny_graph
     PASS_REGULAR_EXPRESSION "graph of [0-9]+ nodes" FAIL_REGULAR_EXPRESSION "reusing")
@@ -135,7 +162,7 @@ if(GOFRESH_BUILD_TESTS)
       "\\| gofresh \\[planner=none\\] \\| 1 \\|.*\\| her \\[planner=none\\] \\| 1 \\|")
   # A run with an overridden setting trains, and is a row of its own in compare, not another
   # seed: the default's row shows the setting as "-", the override's its value.
-  function(gofresh_setting_row_test name setting value_pattern)
+  function(gofresh_setting_row_test name setting default_pattern value_pattern)
     add_test(NAME example_umaze_tiny_${name}
       COMMAND umaze --preset tiny --seed 3 --method gofresh ${ARGN}
         --out ${_work}/umaze_pipeline_${name})
@@ -147,13 +174,35 @@ if(GOFRESH_BUILD_TESTS)
     set_tests_properties(example_umaze_compare_${name} PROPERTIES
       FIXTURES_REQUIRED "umaze_gofresh;umaze_${name}"
       PASS_REGULAR_EXPRESSION
-        "gofresh \\[[^]]*${setting}=-[^]]*\\].*gofresh \\[[^]]*${setting}=${value_pattern}[^]]*\\] \\| 1 \\|")
+        "gofresh \\[[^]]*${setting}=${default_pattern}[^]]*\\].*gofresh \\[[^]]*${setting}=${value_pattern}[^]]*\\] \\| 1 \\|")
   endfunction()
   # Settings other than the preset's: the reference's reward term and raw, absolute inputs.
-  gofresh_setting_row_test(t1 reward_temperature "1(\\.0)?" --reward-temperature 1)
-  gofresh_setting_row_test(w1 rnet_weight "1(\\.0)?" --rnet-weight 1)
-  gofresh_setting_row_test(raw normalize_observations false --normalize-observations false)
-  gofresh_setting_row_test(absolute relative_goal_dims 0 --relative-goal-dims 0)
+  gofresh_setting_row_test(t1 policy.gofresh.temperature "4(\\.0)?" "1(\\.0)?"
+    --set policy.gofresh.temperature=1)
+  gofresh_setting_row_test(w1 policy.gofresh.rnet_weight "10(\\.0)?" "1(\\.0)?"
+    --set policy.gofresh.rnet_weight=1)
+  gofresh_setting_row_test(raw policy.normalize_observations true false
+    --set policy.normalize_observations=false)
+  gofresh_setting_row_test(absolute policy.networks.relative_goal_dims 2 0
+    --set policy.networks.relative_goal_dims=0)
+  # The run config: printed resolved, one setting at a time, a presets file, and a results file
+  # run again (the same run: it resumes from its checkpoint).
+  add_test(NAME example_umaze_print_config
+    COMMAND umaze --preset tiny --set policy.gofresh.rnet_weight=3 --print-config)
+  set_tests_properties(example_umaze_print_config PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"episodes\": 100.*\"rnet_weight\": 3\\.0")
+  add_test(NAME example_umaze_print_config_her COMMAND umaze --method her --print-config)
+  set_tests_properties(example_umaze_print_config_her PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"gamma\": 0\\.99")
+  add_test(NAME example_umaze_preset_file
+    COMMAND umaze --preset ${CMAKE_CURRENT_SOURCE_DIR}/presets/umaze.json --print-config)
+  set_tests_properties(example_umaze_preset_file PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"epochs\": 120")
+  add_test(NAME example_umaze_config_rerun
+    COMMAND umaze --config ${_work}/umaze_pipeline/gofresh/results.json --out ${_work}/umaze_pipeline)
+  set_tests_properties(example_umaze_config_rerun PROPERTIES
+    FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
+    PASS_REGULAR_EXPRESSION "resuming from .*checkpoint.bin at epoch 2")
   # A trained policy evaluated on another goal set: the same checkpoint, a result file of its
   # own named after the goal file.
   add_test(NAME example_umaze_tiny_eval_goals
@@ -169,11 +218,16 @@ if(GOFRESH_BUILD_TESTS)
   endfunction()
   # Evaluating settings that were never trained names the settings that differ.
   gofresh_expect_error(example_umaze_tiny_eval_untrained
-    "no trained gofresh policy of these settings.*differ in .*settings.sac.alpha"
+    "no trained gofresh policy of these settings.*differ in .*policy.sac.alpha"
     $<TARGET_FILE:umaze> --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
-    --eval-only --sac-alpha 0.5)
+    --eval-only --set policy.sac.alpha=0.5)
   set_tests_properties(example_umaze_tiny_eval_untrained PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
+  gofresh_expect_error(example_umaze_bad_setting "'policy.gofresh.rnet_wieght' is not a setting"
+    $<TARGET_FILE:umaze> --preset tiny --set policy.gofresh.rnet_wieght=3 --out ${_work}/bad_setting)
+  gofresh_expect_error(example_umaze_bad_setting_value
+    "policy.gofresh.subgoals=maybe: expected true or false"
+    $<TARGET_FILE:umaze> --preset tiny --set policy.gofresh.subgoals=maybe --out ${_work}/bad_setting)
   gofresh_expect_error(example_custom_reachability_model_bad_option
     "custom_reachability_model: error: --radius: 'wide' is not a positive number"
     $<TARGET_FILE:custom_reachability_model> --radius wide)
@@ -193,8 +247,9 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_expect_error(example_umaze_bad_seed "the seed must be an integer"
     $<TARGET_FILE:umaze> --preset tiny --seed -1 --out ${_work}/bad_seed)
   gofresh_expect_error(example_umaze_bad_relative_goal_dims
-    "error: --relative-goal-dims 8: umaze's observations have 7 entries"
-    $<TARGET_FILE:umaze> --preset tiny --relative-goal-dims 8 --out ${_work}/bad_relative)
+    "error: policy.networks.relative_goal_dims 8: umaze's observations have 7 entries"
+    $<TARGET_FILE:umaze> --preset tiny --set policy.networks.relative_goal_dims=8
+    --out ${_work}/bad_relative)
   add_test(NAME example_umaze_swapped_rnet COMMAND ${CMAKE_COMMAND}
     -DPROGRAM=$<TARGET_FILE:umaze> -DWORK=${_work}/swapped
     -P ${PROJECT_SOURCE_DIR}/tests/support/swapped_artifact.cmake)
@@ -230,22 +285,23 @@ if(GOFRESH_BUILD_TESTS)
     $<TARGET_FILE:umaze> --preset tiny --eval-only --stop-after rnet --out ${_work}/contradictory)
   gofresh_expect_error(example_umaze_empty_out "--out: the output directory is empty"
     sh -c "exec \"$0\" --preset tiny --out ''" $<TARGET_FILE:umaze>)
-  gofresh_expect_error(example_umaze_tiny_alpha "--sac-alpha: 1e-320 is outside"
-    $<TARGET_FILE:umaze> --preset tiny --sac-alpha 1e-320 --out ${_work}/tiny_alpha)
+  gofresh_expect_error(example_umaze_tiny_alpha "policy.sac.alpha=1e-320: outside the range"
+    $<TARGET_FILE:umaze> --preset tiny --set policy.sac.alpha=1e-320 --out ${_work}/tiny_alpha)
   gofresh_expect_error(example_umaze_diverged
-    "diverged .*Likely causes: SAC's learning rate \\(1e\\+30, --sac-lr\\)"
-    $<TARGET_FILE:umaze> --preset tiny --sac-lr 1e30 --out ${_work}/diverged)
+    "diverged .*Likely causes: SAC's learning rate \\(policy.sac.lr 1e\\+30\\)"
+    $<TARGET_FILE:umaze> --preset tiny --set policy.sac.lr=1e30 --out ${_work}/diverged)
   # ulimit -v stands in for a small machine; AddressSanitizer cannot start under it (its
   # shadow memory is a reservation of terabytes), so there only the sizes that no machine holds
   # are tried, against the physical memory.
-  set(_huge_sizes "--episodes=2000000000" "--length=2000000000")
+  set(_huge_sizes "episodes:--episodes=2000000000" "length:--length=2000000000")
   set(_small_machine "")
   if(NOT GOFRESH_SANITIZE)
-    list(APPEND _huge_sizes "--batch-size=1048576" "--threads=300")
+    list(APPEND _huge_sizes "batch-size:--set=policy.trainer.batch_size=1048576" "threads:--threads=300")
     set(_small_machine "ulimit -v 3000000 && ")
   endif()
-  foreach(size IN LISTS _huge_sizes)
-    string(REGEX REPLACE "^--([a-z-]+)=.*" "\\1" name ${size})
+  foreach(entry IN LISTS _huge_sizes)
+    string(REGEX REPLACE "^([a-z-]+):.*" "\\1" name ${entry})
+    string(REGEX REPLACE "^[a-z-]+:" "" size ${entry})
     gofresh_expect_error(example_umaze_huge_${name} "needs about [0-9.e+]+ GB of memory"
       sh -c "${_small_machine}exec \"$0\" \"$@\"" $<TARGET_FILE:umaze> --preset tiny
       ${size} --out ${_work}/huge_${name})
@@ -255,9 +311,9 @@ if(GOFRESH_BUILD_TESTS)
     --env umaze --episodes 2000000000 --out ${_work}/huge_generate)
   # A second run of other settings keeps the first's results.
   gofresh_expect_error(example_umaze_tiny_other_settings
-    "results.json holds the results of other settings \\(config.sac_alpha\\).*--overwrite"
+    "results.json holds the results of other settings \\(config.policy.sac.alpha\\).*--overwrite"
     $<TARGET_FILE:umaze> --preset tiny --seed 3 --method gofresh --out ${_work}/umaze_pipeline
-    --sac-alpha 0.5)
+    --set policy.sac.alpha=0.5)
   set_tests_properties(example_umaze_tiny_other_settings PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
   if(GOFRESH_HAS_MUJOCO)

@@ -70,14 +70,14 @@ int main(int argc, char** argv) try {
   const auto data = gofresh::envs::generate_umaze_dataset(data_config);
   const auto graph = gofresh::build_graph(model, data, {.capacity = 2000});
   std::printf("%d nodes, %lld edges, %lld strongly connected components before joining\n",
-              graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
+              graph.num_nodes(), static_cast<long long>(graph.num_edges()),
               static_cast<long long>(graph.stats.components_before_connection));
   // Hops from the node nearest the start to the node nearest a point in each room.
   auto nearest = [&](double x, double y) {
     gofresh::Vertex best = 0;
     double best_d = 1e300;
     for (gofresh::Vertex v = 0; v < graph.num_nodes(); ++v) {
-      const auto& o = graph.graph.node(v).observation;
+      const auto& o = graph.node(v).observation;
       const double d = std::hypot(static_cast<double>(o(0)) - x, static_cast<double>(o(1)) - y);
       if (d < best_d) best = v, best_d = d;
     }

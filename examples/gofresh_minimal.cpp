@@ -37,7 +37,7 @@ int main(int argc, char** argv) try {
   const ReachabilityGraph graph = build_graph(model, data, {.capacity = 1000, .seed = seed});
   const auto quality = envs::umaze_graph_quality(graph);
   std::printf("graph: %d nodes, %lld edges, %lld through walls, hops vs distance %.3f\n",
-              graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
+              graph.num_nodes(), static_cast<long long>(graph.num_edges()),
               static_cast<long long>(quality.non_adjacent_room_edges),
               quality.oracle.rank_correlation);
 

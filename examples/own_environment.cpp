@@ -150,7 +150,7 @@ int main(int argc, char** argv) try {
   std::printf(
       "graph: %d nodes, %lld edges, %lld far edges (%.2f units at most), hops vs "
       "distance %.3f\n",
-      graph.num_nodes(), static_cast<long long>(graph.graph.num_edges()),
+      graph.num_nodes(), static_cast<long long>(graph.num_edges()),
       static_cast<long long>(quality.far_edges), quality.max_edge_distance,
       quality.rank_correlation);
 

@@ -1,9 +1,9 @@
 // pusher: the GO-FRESH pipeline on the table-top pusher (MuJoCo).
 //
-//   pusher [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
-//          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
-//          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//          [--nearest-candidates K] [--trajectory-consistent true|false]
+//   pusher [--preset tiny|small|paper|FILE] [--config FILE] [--set NAME=VALUE]... [--print-config]
+//         [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--seed S] [--data DIR]
+//         [--eval-goals FILE] [--epochs E] [--threads K] [--out DIR] [--stop-after
+//         rnet|graph|policy]
 //   pusher compare RESULTS.json... [--picture FILE]
 //
 // The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
@@ -16,50 +16,12 @@
 
 #include <gofresh/envs/mujoco/pusher.hpp>
 
-#include "harness/cli.hpp"
-#include "harness/pipeline.hpp"
+#include "harness/program.hpp"
+#include "pusher_presets.hpp"
 
 namespace {
 
-using gofresh::examples::Method;
-using gofresh::examples::Preset;
 using nlohmann::json;
-
-// paper: the reference's pusher settings (conf/exp/pusher_ours.yaml and pusher_baseline.yaml of
-// facebookresearch/go-fresh). small: a tenth of the dataset and 200k updates at batch 256. tiny: a
-// smoke run.
-Preset preset(const std::string& name) {
-  const gofresh::GraphBuilderConfig graph{.capacity = 1000};
-  if (name == "paper")
-    return {.episodes = 10000,
-            .length = 200,
-            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            .graph = graph,
-            .trainer = {.epochs = 1001,
-                        .updates_per_epoch = 1000,
-                        .batch_size = 2048,
-                        .eval_interval = 20},
-            .buffer_capacity = 1000000,
-            .eval_episodes = 500};
-  if (name == "small")
-    return {.episodes = 10000,
-            .length = 200,
-            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            .graph = graph,
-            .trainer = {.epochs = 200,
-                        .updates_per_epoch = 1000,
-                        .batch_size = 256,
-                        .eval_interval = 20},
-            .buffer_capacity = 1000000,
-            .eval_episodes = 500};
-  return {.episodes = 50,
-          .length = 50,
-          .rnet = {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
-          .graph = graph,
-          .trainer = {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
-          .buffer_capacity = 20000,
-          .eval_episodes = 50};
-}
 
 void report(const json& results) {
   const auto& f = results["eval"]["final"];
@@ -90,23 +52,26 @@ json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::Episo
 }  // namespace
 
 int main(int argc, char** argv) {
+  gofresh::examples::RunConfig defaults;
+  defaults.rnet.model = gofresh::mujoco::pusher_rnet_config();
+  defaults.rnet.sampler.tau_reach = 10;
+  defaults.eval.planner.patience = 2 * defaults.rnet.sampler.tau_reach;
   const gofresh::examples::EnvironmentSpec<gofresh::mujoco::PusherGoalEnv> spec{
       .program = "pusher",
       .groups_key = "groups",
       .group_label = "goals",
-      .rnet = gofresh::mujoco::pusher_rnet_config(),
-      .tau_reach = 10,
-      .preset = preset,
-      // The reference's "ours" and "baseline" settings (conf/exp/pusher_ours.yaml and
-      // pusher_baseline.yaml of facebookresearch/go-fresh).
-      .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 1e-4, .lr = 5e-4},
-                .ours = {.reward_scale = 0.01, .rnet_weight = 100.0},
-                .baseline_sac = {.gamma = 0.99, .alpha = 0.005, .lr = 1e-4},
-                .baseline = {.reward_scale = 1.0}},
+      .defaults = defaults,
+      .presets = kPusherPresets,
       .generate =
-          [](const Preset& p, std::uint64_t seed) {
+          [](const gofresh::examples::DataConfig& d, std::uint64_t seed) {
             return gofresh::mujoco::generate_pusher_dataset(
-                {.episodes = p.episodes, .length = p.length, .seed = seed});
+                {.episodes = d.episodes, .length = d.length, .seed = seed});
+          },
+      .make_env =
+          [](const gofresh::examples::RunConfig& c) {
+            return c.eval.goals.empty() ? gofresh::mujoco::PusherGoalEnv()
+                                        : gofresh::mujoco::PusherGoalEnv(
+                                              gofresh::mujoco::read_pusher_goals(c.eval.goals));
           },
       .check_data = {},
       .oracle_distance =
@@ -119,10 +84,7 @@ int main(int argc, char** argv) {
       .report = report};
   return gofresh::examples::pipeline_main(
       argc, argv, "GO-FRESH on the table-top pusher",
-      "evaluation goals: CSV with a header and columns hand_x, hand_y, puck_x, puck_y", spec,
-      [](const gofresh::examples::PipelineOptions& o) {
-        return o.eval_goals.empty() ? gofresh::mujoco::PusherGoalEnv()
-                                    : gofresh::mujoco::PusherGoalEnv(
-                                          gofresh::mujoco::read_pusher_goals(o.eval_goals));
-      });
+      "evaluation goals: CSV with a header and columns hand_x, hand_y, puck_x, puck_y "
+      "(eval.goals)",
+      spec);
 }

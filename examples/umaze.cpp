@@ -1,14 +1,14 @@
 // umaze: the GO-FRESH pipeline on the point-mass U-maze.
 //
-//   umaze [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
-//         [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
-//         [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//         [--nearest-candidates K] [--trajectory-consistent true|false]
-//         [--planner none|graph] [--planner-lookahead L] [--planner-reach-logit X] [--eval-only]
-//         [--updates-per-epoch U] [--batch-size B] [--sac-lr LR] [--sac-alpha A]
-//         [--reward-temperature T]
+//   umaze [--preset tiny|small|paper|FILE] [--config FILE] [--set NAME=VALUE]... [--print-config]
+//         [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--seed S]
+//         [--data DIR | --episodes N --length T] [--rnet-epochs E] [--epochs E]
+//         [--eval-goals FILE] [--planner none|graph|both] [--threads K] [--out DIR]
+//         [--stop-after rnet|graph|policy] [--eval-only [--eval-trace]] [--overwrite]
 //   umaze compare RESULTS.json... [--picture FILE]
 //
+// Every setting has a dotted name (--print-config lists them; examples/README.md, "Run
+// configs"); the presets are examples/presets/umaze.json.
 // Stages: the dataset (generated, or loaded with --data), the reachability network, the graph
 // memory, offline SAC on relabeled data, and evaluation in the maze. The trained RNet
 // (DIR/rnet.bin) and the graph (DIR/graph.bin) are reused by later runs with the same inputs
@@ -28,9 +28,9 @@
 #include <gofresh/envs/umaze_graph_quality.hpp>
 #include <gofresh/reachability/node_query.hpp>
 
-#include "harness/cli.hpp"
 #include "harness/maze_pictures.hpp"
-#include "harness/pipeline.hpp"
+#include "harness/program.hpp"
+#include "umaze_presets.hpp"
 
 namespace {
 
@@ -38,64 +38,7 @@ namespace fs = std::filesystem;
 using gofresh::Index;
 using gofresh::Matrix;
 using gofresh::examples::Method;
-using gofresh::examples::Preset;
 using nlohmann::json;
-
-// The settings that measured best on the U-maze (examples/README.md), where they
-// depart from the reference's.
-Preset with_best_settings(Preset p) {
-  // The RNet term spread over the last units before the goal (sigmoid(logit / 4)) and weighted
-  // as the reference weights the pusher's (c w = 1): the reference's maze term pays for the
-  // heading and hardly for the last two units, which success counts.
-  p.reward_temperature = 4.0;
-  p.rnet_weight = 10.0;
-  // The reference's alpha 0.05 is too large an entropy bonus for this budget.
-  p.sac_alpha = 0.01;
-  // Standardised inputs and goals as offsets: raw positions of up to 26 units saturate the
-  // heads' first Tanh, and relative goals carry short-range skill from one place to the next.
-  p.normalize_observations = true;
-  p.relative_goal_dims = 2;
-  return p;
-}
-
-// paper: the reference's maze settings (the paper's appendix tables), reward, inputs and all.
-// small: the paper's dataset and RNet budget (the graph needs them: with a tenth of the data and a
-// fifth of the RNet updates some seeds give edges through walls), a policy budget for 2 cores
-// (120k updates at batch 256 instead of 1M at batch 2048) and the best settings. tiny: a smoke
-// run with the best settings.
-Preset preset(const std::string& name) {
-  // The graph scans every state and transition (the reference subsamples 1% of each).
-  const gofresh::GraphBuilderConfig graph{.capacity = 1000};
-  if (name == "paper")
-    return {.episodes = 10000,
-            .length = 1000,
-            .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            .graph = graph,
-            .trainer = {.epochs = 1001,
-                        .updates_per_epoch = 1000,
-                        .batch_size = 2048,
-                        .eval_interval = 10},
-            .buffer_capacity = 1000000,
-            .eval_episodes = 500};
-  if (name == "small")
-    return with_best_settings(
-        {.episodes = 10000,
-         .length = 1000,
-         .rnet = {.lr = 1e-3, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-         .graph = graph,
-         .trainer =
-             {.epochs = 120, .updates_per_epoch = 1000, .batch_size = 256, .eval_interval = 20},
-         .buffer_capacity = 1000000,
-         .eval_episodes = 500});
-  return with_best_settings(
-      {.episodes = 100,
-       .length = 200,
-       .rnet = {.lr = 1e-3, .epochs = 2, .train_pairs = 20000, .val_pairs = 5000},
-       .graph = graph,
-       .trainer = {.epochs = 2, .updates_per_epoch = 20, .batch_size = 256, .eval_interval = 1},
-       .buffer_capacity = 20000,
-       .eval_episodes = 50});
-}
 
 // Graph quality against the room-aware oracle distance: edges through walls, hops from the
 // start room.
@@ -169,7 +112,7 @@ void planner_pictures(const fs::path& dir,
       const gofresh::Vector<float> target =
           plan ? planner.goal_for(ep, obs) : env.goal_observation();
       if (plan && ep.waypoint >= 0 && ep.waypoint != last) {
-        const auto& w = planner.graph().graph.node(ep.waypoint).observation;
+        const auto& w = planner.graph().node(ep.waypoint).observation;
         trace.waypoints.push_back({w(0), w(1)});
         last = ep.waypoint;
       }
@@ -189,23 +132,29 @@ void planner_pictures(const fs::path& dir,
 }  // namespace
 
 int main(int argc, char** argv) {
+  gofresh::examples::RunConfig defaults;
+  defaults.rnet.model = gofresh::envs::umaze_rnet_config();
+  defaults.rnet.sampler.tau_reach = 5;
+  defaults.eval.planner.patience = 2 * defaults.rnet.sampler.tau_reach;
   const gofresh::examples::EnvironmentSpec<gofresh::envs::UMazeGoalEnv> spec{
       .program = "umaze",
       .groups_key = "rooms",
       .group_label = "room",
-      .rnet = gofresh::envs::umaze_rnet_config(),
-      .tau_reach = 5,
-      .preset = preset,
-      // The reference's "ours" and "baseline" settings (conf/exp/maze_ours.yaml and
-      // maze_baseline.yaml of facebookresearch/go-fresh).
-      .hyper = {.ours_sac = {.gamma = 0.9, .alpha = 0.05, .lr = 3e-4},
-                .ours = {.reward_scale = 0.1, .rnet_weight = 1.0},
-                .baseline_sac = {.gamma = 0.99, .alpha = 0.01, .lr = 1e-4},
-                .baseline = {.reward_scale = 1.0}},
+      .defaults = defaults,
+      .presets = kUMazePresets,
       .generate =
-          [](const Preset& p, std::uint64_t seed) {
+          [](const gofresh::examples::DataConfig& d, std::uint64_t seed) {
             return gofresh::envs::generate_umaze_dataset(
-                {.episodes = p.episodes, .length = p.length, .seed = seed});
+                {.episodes = d.episodes, .length = d.length, .seed = seed});
+          },
+      // The evaluation goals: a file, or the built-in set (500 valid poses, the same for every
+      // run so that methods and seeds are compared on the same goals).
+      .make_env =
+          [](const gofresh::examples::RunConfig& c) {
+            gofresh::Rng goal_rng(20221215);
+            return gofresh::envs::UMazeGoalEnv(
+                c.eval.goals.empty() ? gofresh::envs::UMaze::make_eval_goals(500, goal_rng)
+                                     : gofresh::envs::read_umaze_goals(c.eval.goals));
           },
       .check_data = {},
       .oracle_distance =
@@ -219,13 +168,5 @@ int main(int argc, char** argv) {
       .report = {}};
   return gofresh::examples::pipeline_main(
       argc, argv, "GO-FRESH on the point-mass U-maze",
-      "evaluation goals: CSV with a header and columns x, y and optionally ori", spec,
-      [](const gofresh::examples::PipelineOptions& o) {
-        // The evaluation goals: a file, or the built-in set (500 valid poses, the same for
-        // every run so that methods and seeds are compared on the same goals).
-        gofresh::Rng goal_rng(20221215);
-        return gofresh::envs::UMazeGoalEnv(
-            o.eval_goals.empty() ? gofresh::envs::UMaze::make_eval_goals(500, goal_rng)
-                                 : gofresh::envs::read_umaze_goals(o.eval_goals));
-      });
+      "evaluation goals: CSV with a header and columns x, y and optionally ori (eval.goals)", spec);
 }

@@ -1,9 +1,9 @@
 // walker: the GO-FRESH pipeline on the RoboYoga walker (MuJoCo).
 //
-//   walker [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--preset tiny|small|paper]
-//          [--data DIR | --episodes N --length T] [--seed S] [--threads K] [--out DIR]
-//          [--eval-goals FILE] [--epochs E] [--stop-after rnet|graph|policy]
-//          [--nearest-candidates K] [--trajectory-consistent true|false]
+//   walker [--preset tiny|small|paper|FILE] [--config FILE] [--set NAME=VALUE]... [--print-config]
+//         [--method gofresh|her|heru|am|rnet-only|undirected|oracle] [--seed S] [--data DIR]
+//         [--eval-goals FILE] [--epochs E] [--threads K] [--out DIR] [--stop-after
+//         rnet|graph|policy]
 //   walker compare RESULTS.json... [--picture FILE]
 //
 // The same stages, caches and outputs as umaze (see examples/umaze.cpp), with the reference's
@@ -17,48 +17,12 @@
 
 #include <gofresh/envs/mujoco/walker.hpp>
 
-#include "harness/cli.hpp"
-#include "harness/pipeline.hpp"
+#include "harness/program.hpp"
+#include "walker_presets.hpp"
 
 namespace {
 
-using gofresh::examples::Preset;
 using nlohmann::json;
-
-// paper: the reference's walker settings (conf/exp/walker_ours.yaml and walker_baseline.yaml of
-// facebookresearch/go-fresh) on 10,000 collected episodes in place of ExORL's 10M steps. small: 200
-// episodes and 100k updates at batch 256. tiny: a smoke run.
-Preset preset(const std::string& name) {
-  if (name == "paper")
-    return {.episodes = 10000,
-            .length = 1000,
-            .rnet = {.lr = 3e-4, .epochs = 100, .train_pairs = 500000, .val_pairs = 100000},
-            .graph = {.capacity = 10000},
-            .trainer = {.epochs = 1001,
-                        .updates_per_epoch = 1000,
-                        .batch_size = 2048,
-                        .eval_interval = 20},
-            .buffer_capacity = 1000000,
-            .eval_episodes = 500};
-  if (name == "small")
-    return {.episodes = 200,
-            .length = 1000,
-            .rnet = {.lr = 3e-4, .epochs = 20, .train_pairs = 250000, .val_pairs = 50000},
-            .graph = {.capacity = 10000},
-            .trainer = {.epochs = 100,
-                        .updates_per_epoch = 1000,
-                        .batch_size = 256,
-                        .eval_interval = 25},
-            .buffer_capacity = 1000000,
-            .eval_episodes = 240};
-  return {.episodes = 20,
-          .length = 100,
-          .rnet = {.lr = 3e-4, .epochs = 1, .train_pairs = 5000, .val_pairs = 1000},
-          .graph = {.capacity = 200},
-          .trainer = {.epochs = 2, .updates_per_epoch = 10, .batch_size = 128, .eval_interval = 1},
-          .buffer_capacity = 20000,
-          .eval_episodes = 12};
-}
 
 void report(const json& results) {
   for (const auto& [name, g] : results["eval"]["goals"].items())
@@ -82,7 +46,7 @@ json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::Episo
   constexpr double kFar = 2 * gofresh::mujoco::WalkerGoalEnv::kSuccessThreshold;
   gofresh::Matrix<double> qpos(9, graph.num_nodes());
   for (gofresh::Vertex v = 0; v < graph.num_nodes(); ++v)
-    qpos.col(v) = data.sim_state(graph.graph.node(v).state).head(9).cast<double>();
+    qpos.col(v) = data.sim_state(graph.node(v).state).head(9).cast<double>();
   const auto q =
       gofresh::graph_quality(graph.paths, qpos,
                              [&](const auto& a, const auto& b) {
@@ -97,23 +61,26 @@ json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::Episo
 }  // namespace
 
 int main(int argc, char** argv) {
+  gofresh::examples::RunConfig defaults;
+  defaults.rnet.model = gofresh::mujoco::walker_rnet_config();
+  defaults.rnet.sampler.tau_reach = 2;
+  defaults.eval.planner.patience = 2 * defaults.rnet.sampler.tau_reach;
   const gofresh::examples::EnvironmentSpec<gofresh::mujoco::WalkerGoalEnv> spec{
       .program = "walker",
       .groups_key = "goals",
       .group_label = "goal",
-      .rnet = gofresh::mujoco::walker_rnet_config(),
-      .tau_reach = 2,
-      .preset = preset,
-      // The reference's "ours" and "baseline" settings (conf/exp/walker_ours.yaml and
-      // walker_baseline.yaml of facebookresearch/go-fresh).
-      .hyper = {.ours_sac = {.gamma = 0.95, .alpha = 0.01, .lr = 3e-4},
-                .ours = {.reward_scale = 0.5, .rnet_weight = 1.0},
-                .baseline_sac = {.gamma = 0.99, .alpha = 0.001, .lr = 1e-4},
-                .baseline = {.reward_scale = 10.0}},
+      .defaults = defaults,
+      .presets = kWalkerPresets,
       .generate =
-          [](const Preset& p, std::uint64_t seed) {
+          [](const gofresh::examples::DataConfig& d, std::uint64_t seed) {
             return gofresh::mujoco::generate_walker_dataset(
-                {.episodes = p.episodes, .length = p.length, .seed = seed});
+                {.episodes = d.episodes, .length = d.length, .seed = seed});
+          },
+      .make_env =
+          [](const gofresh::examples::RunConfig& c) {
+            return c.eval.goals.empty() ? gofresh::mujoco::WalkerGoalEnv()
+                                        : gofresh::mujoco::WalkerGoalEnv(
+                                              gofresh::mujoco::read_walker_goals(c.eval.goals));
           },
       .check_data =
           [](const gofresh::EpisodeDataset& data, const std::string& source,
@@ -142,10 +109,6 @@ int main(int argc, char** argv) {
       .report = report};
   return gofresh::examples::pipeline_main(
       argc, argv, "GO-FRESH on the RoboYoga walker",
-      "evaluation goals: CSV with a header, qpos columns rootz .. left_ankle, name", spec,
-      [](const gofresh::examples::PipelineOptions& o) {
-        return o.eval_goals.empty() ? gofresh::mujoco::WalkerGoalEnv()
-                                    : gofresh::mujoco::WalkerGoalEnv(
-                                          gofresh::mujoco::read_walker_goals(o.eval_goals));
-      });
+      "evaluation goals: CSV with a header, qpos columns rootz .. left_ankle, name (eval.goals)",
+      spec);
 }

@@ -28,15 +28,31 @@ struct MethodSummary {
   double anytime = 0;
 };
 
+namespace detail {
+
+// Flattens nested settings to dotted names ("policy.sac.alpha").
+inline void flatten_settings(const nlohmann::json& j, const std::string& prefix,
+                             std::map<std::string, std::string>& out) {
+  for (const auto& [k, v] : j.items()) {
+    const std::string name = prefix.empty() ? k : prefix + "." + k;
+    if (v.is_object())
+      flatten_settings(v, name, out);
+    else
+      out[name] = v.dump();
+  }
+}
+
+}  // namespace detail
+
 /// The settings of one evaluation of a run that tell it apart from others: the run's
-/// configuration but for the seed, the thread count and the method, and the evaluation's
-/// planner.
+/// configuration by dotted name ("policy.gofresh.rnet_weight") but for the seed and the
+/// method, and the evaluation's planner.
 inline std::map<std::string, std::string> run_settings(const nlohmann::json& j,
                                                        const nlohmann::json& eval) {
   std::map<std::string, std::string> s;
-  if (j.contains("config") && j["config"].is_object())
-    for (const auto& [k, v] : j["config"].items())
-      if (k != "seed" && k != "threads" && k != "method") s[k] = v.dump();
+  if (j.contains("config") && j["config"].is_object()) detail::flatten_settings(j["config"], "", s);
+  // Results of earlier versions kept the method and the thread count in the config.
+  for (const char* k : {"seed", "threads", "method", "policy.method"}) s.erase(k);
   s["planner"] = eval.contains("planner") && eval["planner"].is_string()
                      ? eval["planner"].get<std::string>()
                      : "none";
@@ -61,7 +77,8 @@ inline double number_at(const nlohmann::json& j, const std::string& path, const 
 
 /// Reads results.json files and averages them per method and setting, in the order they first
 /// appear: runs are seeds of one row when everything but their seed matches; settings that
-/// differ between the files (a planner, the graph's rule, the dataset size...) name the rows.
+/// differ between the files of one method (a planner, the graph's rule, the dataset size...)
+/// name its rows (the method families' own hyper-parameters do not).
 /// A file's evaluation with the planner ("eval_planned") is a row of its own. One evaluation of
 /// one trained policy counts once, however many files hold it (a results.json and an
 /// --eval-only file of the same goals, or a file given twice), with a note on stderr.
@@ -131,17 +148,21 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
   std::map<std::string, std::size_t> index;
   std::map<std::string, std::map<std::string, std::vector<double>>> values;
   std::map<std::string, std::vector<double>> anytime;
-  std::map<std::string, std::map<std::string, bool>> values_of;  // setting -> distinct values
+  // method -> setting -> distinct values
+  std::map<std::string, std::map<std::string, std::map<std::string, bool>>> values_of;
+  auto method_of = [](const Evaluation& e) {
+    return (*e.run)["policy"]["method"].get<std::string>();
+  };
   for (const auto& ev : evals)
-    for (const auto& [k, v] : run_settings(*ev.run, ev.eval)) values_of[k][v] = true;
+    for (const auto& [k, v] : run_settings(*ev.run, ev.eval)) values_of[method_of(ev)][k][v] = true;
   for (const auto& ev : evals) {
     const auto& j = *ev.run;
     const auto settings = run_settings(j, ev.eval);
-    std::string label = j["policy"]["method"].get<std::string>();
+    std::string label = method_of(ev);
     std::string differs;
-    for (const auto& [k, vs] : values_of) {
+    for (const auto& [k, vs] : values_of[label]) {
       const bool everywhere = std::all_of(evals.begin(), evals.end(), [&](const Evaluation& r) {
-        return run_settings(*r.run, r.eval).contains(k);
+        return method_of(r) != label || run_settings(*r.run, r.eval).contains(k);
       });
       if (vs.size() < 2 && everywhere) continue;
       const auto it = settings.find(k);

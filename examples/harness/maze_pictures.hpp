@@ -115,18 +115,17 @@ inline void draw_graph_svg(const std::filesystem::path& path, const Reachability
   using namespace detail;
   static constexpr std::array<const char*, 5> kRoom = {"#000", "#1f77b4", "#2ca02c", "#ff7f0e",
                                                        "#d62728"};
-  std::string s =
-      header(cat("graph memory: ", g.num_nodes(), " nodes, ", g.graph.num_edges(), " edges"));
+  std::string s = header(cat("graph memory: ", g.num_nodes(), " nodes, ", g.num_edges(), " edges"));
   s += walls();
   for (Vertex u = 0; u < g.num_nodes(); ++u)
-    for (const Vertex v : g.graph.out_edges(u)) {
-      const auto& a = g.graph.node(u).observation;
-      const auto& b = g.graph.node(v).observation;
+    for (const Vertex v : g.out_edges(u)) {
+      const auto& a = g.node(u).observation;
+      const auto& b = g.node(v).observation;
       s += cat("<line x1='", px(a(0)), "' y1='", py(a(1)), "' x2='", px(b(0)), "' y2='", py(b(1)),
                "' stroke='#999' stroke-width='0.6' stroke-opacity='0.6'/>\n");
     }
   for (Vertex u = 0; u < g.num_nodes(); ++u) {
-    const auto& o = g.graph.node(u).observation;
+    const auto& o = g.node(u).observation;
     const int room = envs::UMaze::room_of(o(0), o(1));
     s += cat("<circle cx='", px(o(0)), "' cy='", py(o(1)), "' r='2.5' fill='",
              kRoom[static_cast<std::size_t>(room)], "'/>\n");

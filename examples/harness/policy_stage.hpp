@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include <gofresh/core/archive.hpp>
 #include <gofresh/core/memory.hpp>
@@ -28,8 +29,12 @@
 #include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>
 
-#include "cli.hpp"
 #include "compare.hpp"
+#include "files.hpp"
+#include "methods.hpp"
+#include "run_config.hpp"
+#include "stage_cache.hpp"
+#include "stages.hpp"
 
 namespace gofresh::examples {
 
@@ -70,96 +75,53 @@ inline std::string goals_label(const std::string& goals_file) {
   return "-" + stem;
 }
 
-/// The methods of the paper's comparison and ablations.
-/// kOracle is an upper bound, not a method of the paper: SAC with GO-FRESH's settings on the
-/// environment's dense ground-truth distance as reward.
-enum class Method { kGoFresh, kHER, kHERU, kAM, kRNetOnly, kUndirected, kOracle };
-
-inline const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {"gofresh",   "her",        "heru",  "am",
-                                                 "rnet-only", "undirected", "oracle"};
-  return names;
-}
-
-inline Method parse_method(const std::string& name) {
-  const auto& names = method_names();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<Method>(i);
-  throw std::invalid_argument(cat("unknown method '", name, "'"));
-}
-
-inline std::string method_name(Method m) { return method_names()[static_cast<std::size_t>(m)]; }
-
-/// GO-FRESH and its ablations use the RNet (and its graph); the HER family does not.
-inline bool uses_rnet(Method m) {
-  return m == Method::kGoFresh || m == Method::kRNetOnly || m == Method::kUndirected;
-}
-
 using Agent = SAC<GaussianActor<float>, TwinCritic<float>>;
 
-/// Everything the policy stage needs besides the data.
-struct PolicySettings {
-  OfflineTrainerConfig trainer;
-  Index buffer_capacity = 1000000;
-  EvaluationConfig eval;
-  SACConfig sac;
-  GoFreshConfig gofresh;      // methods on the RNet
-  HindsightConfig hindsight;  // the HER family
-  /// kOracle: the ground-truth distance between dataset states s and g, and its reward scale.
-  std::function<double(Index, Index)> oracle_distance;
-  double oracle_scale = 1.0;
-  /// The policy networks read standardised observations (ObservationNormalizer fitted to the
-  /// dataset); false, the reference's raw observations, by default.
-  bool normalize_observations = false;
-  /// GoalNetworkConfig::relative_goal_dims: the first K goal entries reach the policy's goal
-  /// heads as offsets from the observation; 0, the reference's absolute goals, by default.
-  Index relative_goal_dims = 0;
+/// The memory a run plans and relabels with: the graph, the reachability model, and the planner
+/// on them (GraphPlanner keeps references to both).
+template <class Model>
+struct MemoryView {
+  const ReachabilityGraph& memory;
+  const Model& model;
+  const GraphPlanner<Model>& planner;
 };
 
-inline json settings_json(const PolicySettings& s) {
-  json j = {{"trainer", config_json(s.trainer)}, {"buffer_capacity", s.buffer_capacity},
-            {"eval_episodes", s.eval.episodes},  {"sac", config_json(s.sac)},
-            {"gofresh", config_json(s.gofresh)}, {"hindsight", config_json(s.hindsight)},
-            {"oracle_scale", s.oracle_scale}};
-  // Only when set, so that the keys of policies trained before the option stay valid.
-  if (s.normalize_observations) j["normalize_observations"] = true;
-  if (s.relative_goal_dims > 0) j["relative_goal_dims"] = s.relative_goal_dims;
-  return j;
-}
+/// The ground-truth distance between dataset states s and g (--method oracle).
+using OracleDistance = std::function<double(Index, Index)>;
 
 /// Calls body(relabeler) with the relabeler of `method`. Methods on the RNet need the graph,
 /// the reachability model and the dataset's embeddings; Actionable Models reads the agent's
 /// current critic and samples its current policy (noise from the agent's own stream, so a
 /// resumed run stays exact).
 template <class Model, class Body>
-void with_relabeler(Method method, const EpisodeDataset& data, const ReachabilityGraph* graph,
-                    const Model* model, const Matrix<float>* embeddings,
-                    const PolicySettings& settings, Agent& agent, Body&& body) {
+void with_relabeler(Method method, const EpisodeDataset& data,
+                    const std::optional<MemoryView<Model>>& memory, const Matrix<float>& embeddings,
+                    const PolicyConfig& policy, const OracleDistance& oracle_distance, Agent& agent,
+                    Body&& body) {
   switch (method) {
     case Method::kGoFresh:
     case Method::kRNetOnly:
     case Method::kUndirected: {
-      GOFRESH_EXPECTS(graph != nullptr && model != nullptr && embeddings != nullptr,
-                      cat(method_name(method), " needs the graph, the RNet and the embeddings"));
-      GoFreshRelabeler<Model> r(data, *graph, *model, *embeddings, settings.gofresh);
+      GOFRESH_EXPECTS(memory.has_value() && embeddings.cols() == data.num_states(),
+                      cat(method_name(method), " needs the memory, the RNet and the embeddings"));
+      GoFreshRelabeler<Model> r(data, memory->memory, memory->model, embeddings, policy.gofresh);
       body(r);
       return;
     }
     case Method::kOracle: {
-      GOFRESH_EXPECTS(static_cast<bool>(settings.oracle_distance),
+      GOFRESH_EXPECTS(static_cast<bool>(oracle_distance),
                       "oracle: this environment has no oracle distance");
-      OracleRelabeler r(data, settings.oracle_distance, OracleReward::kDense, 0.0,
-                        settings.oracle_scale);
+      OracleRelabeler r(data, oracle_distance, OracleReward::kDense, 0.0, policy.oracle_scale);
       body(r);
       return;
     }
     case Method::kHER: {
-      HERRelabeler r(data, settings.hindsight);
+      HERRelabeler r(data, policy.hindsight);
       body(r);
       return;
     }
     case Method::kHERU: {
-      HERURelabeler r(data, settings.hindsight);
+      HERURelabeler r(data, policy.hindsight);
       body(r);
       return;
     }
@@ -168,14 +130,14 @@ void with_relabeler(Method method, const EpisodeDataset& data, const Reachabilit
                              const Matrix<float>& goal, RowVector<float>& q) {
         q = agent.critic().forward(obs, act, goal).row(0);
       };
-      auto policy = [&agent](const Matrix<float>& obs, const Matrix<float>& goal,
+      auto sample = [&agent](const Matrix<float>& obs, const Matrix<float>& goal,
                              Matrix<float>& actions) {
         Matrix<float> noise(agent.actor().act_dim(), obs.cols());
         fill_normal(agent.rng(), noise);
         agent.actor().sample(obs, goal, noise);
         actions = agent.actor().action();
       };
-      auto r = make_actionable_models(data, settings.hindsight, critic, policy);
+      auto r = make_actionable_models(data, policy.hindsight, critic, sample);
       body(r);
       return;
     }
@@ -213,86 +175,59 @@ inline std::string format_duration(double seconds) {
 /// actions.
 using BatchPolicy = std::function<Matrix<float>(const Matrix<float>&, const Matrix<float>&)>;
 
-/// The paths ("settings.sac.alpha") at which two JSON values differ, for messages.
-inline void json_differences(const json& a, const json& b, const std::string& path,
-                             std::vector<std::string>& out) {
-  if (a.is_object() && b.is_object()) {
-    for (const auto& [k, v] : a.items())
-      json_differences(v, b.contains(k) ? b[k] : json(), path.empty() ? k : path + "." + k, out);
-    for (const auto& [k, v] : b.items())
-      if (!a.contains(k)) out.push_back(path.empty() ? k : path + "." + k);
-  } else if (a != b) {
-    out.push_back(path);
-  }
-}
-
-/// A policy key without what concerns evaluation alone (the goal set, its size, the number of
-/// evaluation episodes): a trained policy evaluated on other goals is the same policy.
-inline json training_part(json key) {
-  if (!key.is_object()) return key;
-  key.erase("eval_goals_count");
-  key.erase("eval_goals_digest");
-  if (auto c = key.find("config"); c != key.end() && c->is_object()) c->erase("eval_goals");
-  if (auto s = key.find("settings"); s != key.end() && s->is_object()) s->erase("eval_episodes");
-  return key;
-}
-
-/// What the policy stage of one method runs.
+/// What the policy stage of a run writes and reads besides its config.
 struct PolicyRun {
-  fs::path dir;  ///< metrics.jsonl, checkpoint.bin, checkpoint.json
-  Method method;
-  PolicySettings settings;
-  std::string groups_key;  ///< results.json key of the per-group results
-  json key;  ///< what the policy is made from (checkpoints of another key are not used)
-  std::uint64_t seed;
+  std::filesystem::path dir;  ///< metrics.jsonl, checkpoint.bin, checkpoint.json
+  std::string groups_key;     ///< results.json key of the per-group results
+  /// What the policy is trained from (StageKeys::policy) and evaluated on (StageKeys::eval):
+  /// a checkpoint of another policy key is not resumed, its evaluations are kept only under the
+  /// same evaluation key.
+  nlohmann::json key;
+  nlohmann::json eval_key;
   bool eval_only = false;  ///< evaluate the checkpoint's policy once, no training
-  /// With a planner: whether the final evaluation also runs without it ("eval" unplanned,
-  /// "eval_planned" planned), or every evaluation is planned.
-  bool plan_both = true;
   /// Evaluations only: write every episode's steps (observation, waypoint) to
   /// dir/trace-<planner>.jsonl.
   bool trace = false;
   /// Optional: called with the trained policy (deterministic actions) at the end.
   std::function<void(const BatchPolicy&)> with_policy;
+  /// The oracle's distance (Method::kOracle only).
+  OracleDistance oracle_distance;
 };
 
-/// A short, stable name of a trained policy: a digest of what it was trained from (its key
-/// without the evaluation's part), so that two result files of one policy are known as such.
-inline std::string policy_id(const json& key) {
-  const std::string text = training_part(key).dump();
-  const std::uint32_t a = crc32(text);
-  const std::uint32_t b = crc32(text, a ^ 0x9e3779b9U);
-  char id[17];
-  std::snprintf(id, sizeof id, "%08x%08x", a, b);
-  return id;
-}
-
-/// Trains a policy with `run.method` and evaluates it in `env`, in `run.dir`: metrics per epoch
-/// in dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when dir/checkpoint.json
-/// holds the same key), progress with an ETA on stderr. With a planner, evaluations condition
-/// the policy on its waypoints (with `plan_both`, the periodic ones do not, and the final one
-/// runs both ways). A checkpoint trained under the same settings but evaluated on other goals is
-/// resumed without its evaluations, and a finished one is evaluated afresh. With `eval_only` the
-/// checkpoint's policy is evaluated once (an unfinished one with a warning, marked
-/// "complete": false). Returns {"policy": ..., "eval": ..., "eval_planned": ...,
-/// "eval_history": [...]} for results.json.
-/// @throws IoError for eval_only without a checkpoint of this key.
+/// Trains the policy of `c.policy` and evaluates it in `env` as `c.eval` says, in `run.dir`:
+/// metrics per epoch in dir/metrics.jsonl, checkpoints in dir/checkpoint.bin (resumed when its
+/// label holds the same policy key), progress with an ETA on stderr. With a planner (`memory`
+/// and eval.mode graph or both), evaluations condition the policy on its waypoints (with
+/// "both", the periodic ones do not, and the final one runs both ways). A checkpoint evaluated
+/// under another evaluation key is resumed without its evaluations, and a finished one is
+/// evaluated afresh. With `eval_only` the checkpoint's policy is evaluated once (an unfinished
+/// one with a warning, marked "complete": false). Returns {"policy": ..., "eval": ...,
+/// "eval_planned": ..., "eval_history": [...]} for results.json.
+/// @throws IoError for eval_only without a checkpoint of this key; std::invalid_argument when
+/// the networks' dimensions do not match the data.
 template <GoalEnvironment E, class Model>
-json run_policy_stage(const std::string& program, const PolicyRun& run, const EpisodeDataset& data,
-                      const E& env, const ReachabilityGraph* graph, const Model* model,
-                      const Matrix<float>* embeddings, const GraphPlanner<Model>* planner) {
+nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
+                                const PolicyRun& run, const EpisodeDataset& data, const E& env,
+                                const std::optional<MemoryView<Model>>& memory) {
+  using nlohmann::json;
   const fs::path& dir = run.dir;
-  const Method method = run.method;
-  const PolicySettings& settings = run.settings;
+  const Method method = parse_method(c.policy.method);
+  const PolicyConfig& settings = c.policy;
   const std::string& groups_key = run.groups_key;
   const json& key = run.key;
-  const std::uint64_t seed = run.seed;
+  const std::uint64_t seed = stage_seed(c.policy.trainer.seed, c.seed);
+  const GraphPlanner<Model>* planner = memory && c.eval.mode != "none" ? &memory->planner : nullptr;
   fs::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   Rng init(seed ^ 0x5ac);
-  const GoalNetworkConfig net{.obs_dim = data.obs_dim(),
-                              .act_dim = data.act_dim(),
-                              .relative_goal_dims = settings.relative_goal_dims};
+  GoalNetworkConfig net = settings.networks;
+  for (auto [field, value, of_data] : {std::tuple{"obs_dim", &net.obs_dim, data.obs_dim()},
+                                       std::tuple{"act_dim", &net.act_dim, data.act_dim()}}) {
+    if (*value != 0 && *value != of_data)
+      throw std::invalid_argument(cat("policy.networks.", field, " is ", *value, ", the data's is ",
+                                      of_data, " (0 takes the data's)"));
+    *value = of_data;
+  }
   {
     // About: the batch and the activations and gradients of the five networks' passes of an
     // update, per sample; the replay buffer's slots; the standardised copy of the data.
@@ -313,7 +248,7 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   GaussianActor<float> actor(net, init);
   TwinCritic<float> critic(net, init);
   SACConfig sac_config = settings.sac;
-  sac_config.seed = seed;
+  sac_config.seed = stage_seed(sac_config.seed, c.seed);
   Agent agent(std::move(actor), std::move(critic), sac_config);
   // With normalized observations the buffer and the relabelers read a standardised copy of the
   // dataset (the same indices, so the graph, the embeddings and oracle distances on indices
@@ -332,239 +267,242 @@ json run_policy_stage(const std::string& program, const PolicyRun& run, const Ep
   ReplayBuffer buffer(pdata, settings.buffer_capacity);
   OfflineTrainerConfig trainer_config = settings.trainer;
   trainer_config.seed = seed;
-  EvaluationConfig eval_config = settings.eval;
-  eval_config.seed = seed;
+  const EvaluationConfig eval_config{
+      .episodes = c.eval.episodes, .seed = c.seed, .max_steps = c.eval.max_steps};
 
   json out;
   json history = json::array();
   json final_planned;  // the final evaluation with the planner, when it runs both ways
   std::vector<std::string> metric_lines;
-  const bool both = planner != nullptr && run.plan_both;
-  with_relabeler(method, pdata, graph, model, embeddings, settings, agent, [&](auto& relabeler) {
-    OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
-    // The checkpoint carries its key and the evaluations so far as its label, so a
-    // checkpoint of another run (or a half-finished pair of files) is never resumed.
-    const fs::path checkpoint = dir / "checkpoint.bin";
-    const fs::path checkpoint_meta = dir / "checkpoint.json";
-    json checkpoint_key;  // the key of a checkpoint not resumed, to say how it differs
-    bool same_evaluation = false;
-    if (fs::exists(checkpoint)) {
-      json meta;
-      try {
-        meta = json::parse(trainer.label(checkpoint));
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s: %s: not resuming from %s (%s)\n", program.c_str(),
-                     method_name(method).c_str(), checkpoint.c_str(), e.what());
-      }
-      // The policy is the same when the training part of the key is; its evaluations so far
-      // are of the run's goals only when the whole key is.
-      const json meta_key = meta.is_object() ? meta.value("key", json()) : json();
-      if (meta.is_object() && training_part(meta_key) == training_part(key)) {
-        trainer.load(checkpoint);
-        same_evaluation = meta_key == key;
-        if (same_evaluation) {
-          history = meta.value("eval_history", json::array());
-          final_planned = meta.value("final_planned", json());
-        } else if (!run.eval_only) {
-          std::fprintf(stderr,
-                       "%s: %s: the evaluation settings (goals or episodes) changed since %s was "
-                       "written; its earlier evaluations are not kept\n",
-                       program.c_str(), method_name(method).c_str(), checkpoint.c_str());
+  const bool both = planner != nullptr && c.eval.mode == "both";
+  // The dataset's embeddings, for the relabelers on the RNet.
+  const Matrix<float> embeddings =
+      memory && uses_rnet(method) ? embed_states(memory->model, data) : Matrix<float>();
+  with_relabeler(
+      method, pdata, memory, embeddings, settings, run.oracle_distance, agent,
+      [&](auto& relabeler) {
+        OfflineTrainer trainer(agent, relabeler, buffer, trainer_config);
+        // The checkpoint carries its key and the evaluations so far as its label, so a
+        // checkpoint of another run (or a half-finished pair of files) is never resumed.
+        const fs::path checkpoint = dir / "checkpoint.bin";
+        const fs::path checkpoint_meta = dir / "checkpoint.json";
+        json checkpoint_key;  // the key of a checkpoint not resumed, to say how it differs
+        bool same_evaluation = false;
+        if (fs::exists(checkpoint)) {
+          json meta;
+          try {
+            meta = json::parse(trainer.label(checkpoint));
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "%s: %s: not resuming from %s (%s)\n", program.c_str(),
+                         method_name(method).c_str(), checkpoint.c_str(), e.what());
+          }
+          // The policy is the same when its key is; its evaluations so far are of this run's
+          // evaluation only when the evaluation key is too.
+          const json meta_key = meta.is_object() ? meta.value("key", json()) : json();
+          if (meta.is_object() && meta_key == key) {
+            trainer.load(checkpoint);
+            same_evaluation = meta.value("eval_key", json()) == run.eval_key;
+            if (same_evaluation) {
+              history = meta.value("eval_history", json::array());
+              final_planned = meta.value("final_planned", json());
+            } else if (!run.eval_only) {
+              std::fprintf(
+                  stderr,
+                  "%s: %s: the evaluation settings (eval.*, the goals) changed since %s was "
+                  "written; its earlier evaluations are not kept\n",
+                  program.c_str(), method_name(method).c_str(), checkpoint.c_str());
+            }
+            metric_lines = read_metric_lines(dir / "metrics.jsonl", trainer.epoch());
+            std::fprintf(stderr, "%s: %s: resuming from %s at epoch %lld\n", program.c_str(),
+                         method_name(method).c_str(), checkpoint.c_str(),
+                         static_cast<long long>(trainer.epoch()));
+          } else if (meta.is_object()) {
+            checkpoint_key = meta_key;
+          }
         }
-        metric_lines = read_metric_lines(dir / "metrics.jsonl", trainer.epoch());
-        std::fprintf(stderr, "%s: %s: resuming from %s at epoch %lld\n", program.c_str(),
-                     method_name(method).c_str(), checkpoint.c_str(),
-                     static_cast<long long>(trainer.epoch()));
-      } else if (meta.is_object()) {
-        checkpoint_key = meta_key;
-      }
-    }
-    const Index first_epoch = trainer.epoch();
-    const auto loop_start = std::chrono::steady_clock::now();
-    auto evaluate_agent = [&](Agent& a, bool planned) {
-      auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-        return agent_act(a, obs, goal);
-      };
-      if (!run.trace) {
-        if (!planned) return evaluate(env, act, eval_config);
-        PlannedPolicy planned_policy(*planner, act);
-        return evaluate(env, planned_policy, eval_config);
-      }
-      // Every step's observation and, with the planner, the waypoint it gave (-1: the goal).
-      std::vector<json> steps;
-      std::optional<PlannedPolicy<Model, CSRGraph, decltype(act)>> planned_policy;
-      if (planned) planned_policy.emplace(*planner, act);
-      auto traced = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-        Matrix<float> actions = planned ? (*planned_policy)(obs, goal) : act(obs, goal);
-        steps.resize(static_cast<std::size_t>(obs.cols()), json::array());
-        for (Index k = 0; k < obs.cols(); ++k) {
-          json step = json::array();
-          for (Index i = 0; i < obs.rows(); ++i) step.push_back(obs(i, k));
-          step.push_back(planned ? planned_policy->episodes()[static_cast<std::size_t>(k)].waypoint
-                                 : -1);
-          steps[static_cast<std::size_t>(k)].push_back(std::move(step));
+        const Index first_epoch = trainer.epoch();
+        const auto loop_start = std::chrono::steady_clock::now();
+        auto evaluate_agent = [&](Agent& a, bool planned) {
+          auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+            return agent_act(a, obs, goal);
+          };
+          if (!run.trace) {
+            if (!planned) return evaluate(env, act, eval_config);
+            PlannedPolicy planned_policy(*planner, act);
+            return evaluate(env, planned_policy, eval_config);
+          }
+          // Every step's observation and, with the planner, the waypoint it gave (-1: the goal).
+          std::vector<json> steps;
+          std::optional<PlannedPolicy<Model, CSRGraph, decltype(act)>> planned_policy;
+          if (planned) planned_policy.emplace(*planner, act);
+          auto traced = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+            Matrix<float> actions = planned ? (*planned_policy)(obs, goal) : act(obs, goal);
+            steps.resize(static_cast<std::size_t>(obs.cols()), json::array());
+            for (Index k = 0; k < obs.cols(); ++k) {
+              json step = json::array();
+              for (Index i = 0; i < obs.rows(); ++i) step.push_back(obs(i, k));
+              step.push_back(
+                  planned ? planned_policy->episodes()[static_cast<std::size_t>(k)].waypoint : -1);
+              steps[static_cast<std::size_t>(k)].push_back(std::move(step));
+            }
+            return actions;
+          };
+          EvaluationResult r = evaluate(env, traced, eval_config);
+          std::string lines;
+          for (std::size_t k = 0; k < r.episodes.size(); ++k) {
+            const auto& e = r.episodes[k];
+            lines += json{{"episode", k},
+                          {"goal", e.goal},
+                          {"group", e.group},
+                          {"final_success", e.final_success},
+                          {"final_distance", e.final_distance},
+                          {"steps", steps[k]}}
+                         .dump() +
+                     "\n";
+          }
+          const fs::path path =
+              dir / cat("trace-", planned ? planner_label(planner->config()) : planner_label(0),
+                        ".jsonl");
+          write_file_atomic(path, lines);
+          std::fprintf(stderr, "%s: wrote %s\n", program.c_str(), path.c_str());
+          return r;
+        };
+        const std::string planned_label =
+            planner != nullptr ? planner_label(planner->config()) : planner_label(0);
+        // One evaluation as results.json records it, after `epochs` epochs of training.
+        auto evaluation_record = [&](const EvaluationResult& r, bool planned, Index epochs) {
+          json e = evaluation_json(r, groups_key);
+          e["epoch"] = epochs - 1;
+          e["planner"] = planned ? planned_label : planner_label(0);
+          return e;
+        };
+        auto print_evaluation = [&](const char* what, const EvaluationResult& r) {
+          std::string groups;
+          for (const auto& [name, g] : r.groups) {
+            char success[16];
+            std::snprintf(success, sizeof success, "%.3f", g.final_success);
+            groups += cat(groups.empty() ? "" : " ", name, ":", success);
+          }
+          std::fprintf(stderr, "%s: %s %s: final success %.3f  distance %.3g  anytime %.3f  [%s]\n",
+                       program.c_str(), method_name(method).c_str(), what, r.overall.final_success,
+                       r.overall.final_distance, r.overall.anytime_success, groups.c_str());
+        };
+        // The planned half of a final evaluation that runs both ways.
+        auto evaluate_planned_final = [&](Agent& a) {
+          const EvaluationResult r = evaluate_agent(a, true);
+          print_evaluation(cat("eval with the planner (", planned_label, ")").c_str(), r);
+          final_planned = evaluation_record(r, true, trainer.epoch());
+        };
+        if (run.eval_only) {
+          final_planned = json();  // this evaluation's own, if any
+          if (trainer.epoch() == 0) {
+            const std::string which =
+                checkpoint_key.is_null() ? std::string() : differences_text(checkpoint_key, key);
+            throw IoError(cat(checkpoint, ": no trained ", method_name(method),
+                              " policy of these settings to evaluate (train it first)",
+                              which.empty() ? "" : "; the checkpoint's settings differ in ",
+                              which));
+          }
+          const bool complete = trainer.done();
+          if (!complete)
+            std::fprintf(stderr,
+                         "%s: %s: warning: %s holds an unfinished policy (%lld of %lld epochs); "
+                         "evaluating it as it is (\"complete\": false in the results)\n",
+                         program.c_str(), method_name(method).c_str(), checkpoint.c_str(),
+                         static_cast<long long>(trainer.epoch()),
+                         static_cast<long long>(trainer_config.epochs));
+          const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
+          out["eval"] = evaluation_record(r, planner != nullptr && !both, trainer.epoch());
+          print_evaluation(cat("eval after ", trainer.epoch(), " epochs").c_str(), r);
+          if (both) evaluate_planned_final(agent);
+          for (json* e : {&out["eval"], &final_planned})
+            if (!e->is_null()) {
+              (*e)["epochs_trained"] = trainer.epoch();
+              (*e)["complete"] = complete;
+            }
+          if (run.with_policy)
+            run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
+              return agent_act(agent, obs, goal);
+            });
+          if (!final_planned.is_null()) out["eval_planned"] = final_planned;
+          return;
         }
-        return actions;
-      };
-      EvaluationResult r = evaluate(env, traced, eval_config);
-      std::string lines;
-      for (std::size_t k = 0; k < r.episodes.size(); ++k) {
-        const auto& e = r.episodes[k];
-        lines += json{{"episode", k},
-                      {"goal", e.goal},
-                      {"group", e.group},
-                      {"final_success", e.final_success},
-                      {"final_distance", e.final_distance},
-                      {"steps", steps[k]}}
-                     .dump() +
-                 "\n";
-      }
-      const fs::path path =
-          dir /
-          cat("trace-", planned ? planner_label(planner->config()) : planner_label(0), ".jsonl");
-      write_file_atomic(path, lines);
-      std::fprintf(stderr, "%s: wrote %s\n", program.c_str(), path.c_str());
-      return r;
-    };
-    const std::string planned_label =
-        planner != nullptr ? planner_label(planner->config()) : planner_label(0);
-    // One evaluation as results.json records it, after `epochs` epochs of training.
-    auto evaluation_record = [&](const EvaluationResult& r, bool planned, Index epochs) {
-      json e = evaluation_json(r, groups_key);
-      e["epoch"] = epochs - 1;
-      e["planner"] = planned ? planned_label : planner_label(0);
-      return e;
-    };
-    auto print_evaluation = [&](const char* what, const EvaluationResult& r) {
-      std::string groups;
-      for (const auto& [name, g] : r.groups) {
-        char success[16];
-        std::snprintf(success, sizeof success, "%.3f", g.final_success);
-        groups += cat(groups.empty() ? "" : " ", name, ":", success);
-      }
-      std::fprintf(stderr, "%s: %s %s: final success %.3f  distance %.3g  anytime %.3f  [%s]\n",
-                   program.c_str(), method_name(method).c_str(), what, r.overall.final_success,
-                   r.overall.final_distance, r.overall.anytime_success, groups.c_str());
-    };
-    // The planned half of a final evaluation that runs both ways.
-    auto evaluate_planned_final = [&](Agent& a) {
-      const EvaluationResult r = evaluate_agent(a, true);
-      print_evaluation(cat("eval with the planner (", planned_label, ")").c_str(), r);
-      final_planned = evaluation_record(r, true, trainer.epoch());
-    };
-    if (run.eval_only) {
-      final_planned = json();  // this evaluation's own, if any
-      if (trainer.epoch() == 0) {
-        std::vector<std::string> differ;
-        if (!checkpoint_key.is_null())
-          json_differences(training_part(checkpoint_key), training_part(key), "", differ);
-        std::string which;
-        for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
-        throw IoError(cat(checkpoint, ": no trained ", method_name(method),
-                          " policy of these settings to evaluate (train it first)",
-                          which.empty() ? "" : "; the checkpoint's settings differ in ", which));
-      }
-      const bool complete = trainer.done();
-      if (!complete)
-        std::fprintf(stderr,
-                     "%s: %s: warning: %s holds an unfinished policy (%lld of %lld epochs); "
-                     "evaluating it as it is (\"complete\": false in the results)\n",
-                     program.c_str(), method_name(method).c_str(), checkpoint.c_str(),
-                     static_cast<long long>(trainer.epoch()),
-                     static_cast<long long>(trainer_config.epochs));
-      const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
-      out["eval"] = evaluation_record(r, planner != nullptr && !both, trainer.epoch());
-      print_evaluation(cat("eval after ", trainer.epoch(), " epochs").c_str(), r);
-      if (both) evaluate_planned_final(agent);
-      for (json* e : {&out["eval"], &final_planned})
-        if (!e->is_null()) {
-          (*e)["epochs_trained"] = trainer.epoch();
-          (*e)["complete"] = complete;
-        }
-      if (run.with_policy)
-        run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
-          return agent_act(agent, obs, goal);
-        });
-      if (!final_planned.is_null()) out["eval_planned"] = final_planned;
-      return;
-    }
-    auto save_checkpoint = [&] {
-      json meta = {{"key", key}, {"eval_history", history}};
-      if (!final_planned.is_null()) meta["final_planned"] = final_planned;
-      trainer.save(checkpoint, meta.dump());
-      write_json(checkpoint_meta, meta);  // for people; the label is what counts
-    };
-    while (!trainer.done()) {
-      const bool last = trainer.epoch() + 1 == trainer_config.epochs;
-      EpochReport r;
-      try {
-        r = trainer.run_epoch(
-            [&](Agent& a) { return evaluate_agent(a, planner != nullptr && !both); });
-      } catch (const TrainingDiverged& e) {
-        throw std::runtime_error(
-            cat(e.what(), ". Likely causes: SAC's learning rate (", settings.sac.lr,
-                ", --sac-lr), its entropy weight (", settings.sac.alpha, ", --sac-alpha)",
-                uses_rnet(method) ? cat(" or the reward's RNet weight (",
-                                        settings.gofresh.rnet_weight, ", --rnet-weight)")
+        auto save_checkpoint = [&] {
+          json meta = {{"key", key}, {"eval_key", run.eval_key}, {"eval_history", history}};
+          if (!final_planned.is_null()) meta["final_planned"] = final_planned;
+          trainer.save(checkpoint, meta.dump());
+          write_json(checkpoint_meta, meta);  // for people; the label is what counts
+        };
+        while (!trainer.done()) {
+          const bool last = trainer.epoch() + 1 == trainer_config.epochs;
+          EpochReport r;
+          try {
+            r = trainer.run_epoch(
+                [&](Agent& a) { return evaluate_agent(a, planner != nullptr && !both); });
+          } catch (const TrainingDiverged& e) {
+            throw std::runtime_error(cat(
+                e.what(), ". Likely causes: SAC's learning rate (policy.sac.lr ", settings.sac.lr,
+                "), its entropy weight (policy.sac.alpha ", settings.sac.alpha, ")",
+                uses_rnet(method) ? cat(" or the reward's RNet weight (policy.gofresh.rnet_weight ",
+                                        settings.gofresh.rnet_weight, ")")
                                   : std::string(),
                 "; ", checkpoint.string(),
                 fs::exists(checkpoint) ? " keeps the last good epochs" : " was not written"));
-      }
-      json line = {{"epoch", r.epoch},
-                   {"critic_loss", r.mean.critic_loss},
-                   {"actor_loss", r.mean.actor_loss},
-                   {"q_mean", r.mean.q_mean},
-                   {"target_mean", r.mean.target_mean},
-                   {"log_prob", r.mean.log_prob},
-                   {"alpha", r.mean.alpha},
-                   {"seconds_fill", r.seconds_fill},
-                   {"seconds_updates", r.seconds_updates}};
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-      const double per_epoch = elapsed / static_cast<double>(r.epoch + 1 - first_epoch);
-      const double eta = per_epoch * static_cast<double>(trainer_config.epochs - r.epoch - 1);
-      std::fprintf(
-          stderr,
-          "%s: %s epoch %lld/%lld  critic %.4g  actor %.4g  Q %.4g  (fill %.2f s, "
-          "updates %.1f s)  ETA %s\n",
-          program.c_str(), method_name(method).c_str(), static_cast<long long>(r.epoch + 1),
-          static_cast<long long>(trainer_config.epochs), r.mean.critic_loss, r.mean.actor_loss,
-          r.mean.q_mean, r.seconds_fill, r.seconds_updates, format_duration(eta).c_str());
-      if (r.eval) {
-        json e = evaluation_record(*r.eval, planner != nullptr && !both, r.epoch + 1);
-        line["eval"] = e;
-        history.push_back(e);
-        print_evaluation("eval", *r.eval);
-      }
-      if (last && both) evaluate_planned_final(agent);
-      metric_lines.push_back(line.dump());
-      std::string all;
-      for (const auto& l : metric_lines) all += l + "\n";
-      write_file_atomic(dir / "metrics.jsonl", all);
-      if (r.eval || trainer.done()) save_checkpoint();
-    }
-    // A finished policy whose evaluations were of other goals (or of no planner) is evaluated
-    // again, so that the results are always of this run's settings.
-    if (history.empty() || (both && final_planned.is_null())) {
-      if (history.empty()) {
-        const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
-        print_evaluation("eval", r);
-        history.push_back(evaluation_record(r, planner != nullptr && !both, trainer.epoch()));
-      }
-      if (both && final_planned.is_null()) evaluate_planned_final(agent);
-      save_checkpoint();
-    }
-    out["eval"] = history.back();
-    if (both) out["eval_planned"] = final_planned;
-    if (run.with_policy)
-      run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
-        return agent_act(agent, obs, goal);
+          }
+          json line = {{"epoch", r.epoch},
+                       {"critic_loss", r.mean.critic_loss},
+                       {"actor_loss", r.mean.actor_loss},
+                       {"q_mean", r.mean.q_mean},
+                       {"target_mean", r.mean.target_mean},
+                       {"log_prob", r.mean.log_prob},
+                       {"alpha", r.mean.alpha},
+                       {"seconds_fill", r.seconds_fill},
+                       {"seconds_updates", r.seconds_updates}};
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+          const double per_epoch = elapsed / static_cast<double>(r.epoch + 1 - first_epoch);
+          const double eta = per_epoch * static_cast<double>(trainer_config.epochs - r.epoch - 1);
+          std::fprintf(
+              stderr,
+              "%s: %s epoch %lld/%lld  critic %.4g  actor %.4g  Q %.4g  (fill %.2f s, "
+              "updates %.1f s)  ETA %s\n",
+              program.c_str(), method_name(method).c_str(), static_cast<long long>(r.epoch + 1),
+              static_cast<long long>(trainer_config.epochs), r.mean.critic_loss, r.mean.actor_loss,
+              r.mean.q_mean, r.seconds_fill, r.seconds_updates, format_duration(eta).c_str());
+          if (r.eval) {
+            json e = evaluation_record(*r.eval, planner != nullptr && !both, r.epoch + 1);
+            line["eval"] = e;
+            history.push_back(e);
+            print_evaluation("eval", *r.eval);
+          }
+          if (last && both) evaluate_planned_final(agent);
+          metric_lines.push_back(line.dump());
+          std::string all;
+          for (const auto& l : metric_lines) all += l + "\n";
+          write_file_atomic(dir / "metrics.jsonl", all);
+          if (r.eval || trainer.done()) save_checkpoint();
+        }
+        // A finished policy whose evaluations were of other goals (or of no planner) is evaluated
+        // again, so that the results are always of this run's settings.
+        if (history.empty() || (both && final_planned.is_null())) {
+          if (history.empty()) {
+            const EvaluationResult r = evaluate_agent(agent, planner != nullptr && !both);
+            print_evaluation("eval", r);
+            history.push_back(evaluation_record(r, planner != nullptr && !both, trainer.epoch()));
+          }
+          if (both && final_planned.is_null()) evaluate_planned_final(agent);
+          save_checkpoint();
+        }
+        out["eval"] = history.back();
+        if (both) out["eval_planned"] = final_planned;
+        if (run.with_policy)
+          run.with_policy([&](const Matrix<float>& obs, const Matrix<float>& goal) {
+            return agent_act(agent, obs, goal);
+          });
       });
-  });
   out["policy"] = {
       {"method", method_name(method)},
-      {"id", policy_id(key)},
-      {"settings", settings_json(settings)},
+      {"id", key_id(key)},
       {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
       {"checkpoint", (dir / "checkpoint.bin").string()},
       {"metrics", (dir / "metrics.jsonl").string()}};

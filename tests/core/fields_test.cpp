@@ -2,11 +2,14 @@
 
 #include <gofresh/core/fields.hpp>
 #include <gofresh/graph/builder.hpp>
+#include <gofresh/graph/planner.hpp>
 #include <gofresh/reachability/pair_sampler.hpp>
 #include <gofresh/reachability/rnet.hpp>
 #include <gofresh/reachability/trainer.hpp>
 #include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
+#include <gofresh/rl/evaluation.hpp>
+#include <gofresh/rl/networks.hpp>
 #include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>
 
@@ -49,4 +52,8 @@ TEST_CASE("for_each_field: every config names all of its fields", "[core][fields
   check_names_every_field<gofresh::OfflineTrainerConfig>();
   check_names_every_field<gofresh::GoFreshConfig>();
   check_names_every_field<gofresh::HindsightConfig>();
+  check_names_every_field<gofresh::EvaluationConfig>();
+  check_names_every_field<gofresh::TanhGaussianConfig>();
+  check_names_every_field<gofresh::GoalNetworkConfig>();
+  check_names_every_field<gofresh::GraphPlannerConfig>();
 }

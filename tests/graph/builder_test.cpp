@@ -136,7 +136,7 @@ TEST_CASE("build_graph: nearest nodes, edges, provenance and connectivity", "[gr
         REQUIRE(made);
       }
     }
-  CHECK(with_provenance == g.graph.num_edges() - g.stats.connecting_edges);
+  CHECK(with_provenance == g.num_edges() - g.stats.connecting_edges);
   // Strongly connected; distances are consistent with paths.
   CHECK(gofresh::strongly_connected_components(csr).count == 1);
   for (Vertex a = 0; a < n; a += 3)

@@ -38,7 +38,7 @@ TEST_CASE("graph: save/load round trip and npz export", "[graph][builder]") {
   const auto npz = gofresh::io::read_npz(dir / "g.npz");
   const Vertex n = g.num_nodes();
   CHECK(npz.at("node_obs", {n, 2}).size() == 2 * n);
-  CHECK(npz.at("edges", {g.graph.num_edges(), 2}).size() == 2 * g.graph.num_edges());
+  CHECK(npz.at("edges", {g.num_edges(), 2}).size() == 2 * g.num_edges());
   const auto hops = npz.at("hops", {n, n}).as_matrix<int>();  // hops(col = from, row = to)
   for (Vertex a = 0; a < n; ++a)
     for (Vertex b = 0; b < n; ++b) REQUIRE(hops(b, a) == g.paths.hops(a, b));

@@ -146,7 +146,7 @@ TEST_CASE("MemoryQuery and GraphPlanner follow the rule the memory was built wit
     REQUIRE(ep.waypoint == w.node);
     if (w.node >= 0) {
       ++waypoints;
-      REQUIRE(w.target.isApprox(g.graph.node(w.node).observation));
+      REQUIRE(w.target.isApprox(g.node(w.node).observation));
     } else {
       REQUIRE(w.target.isApprox(goal));
     }

@@ -69,7 +69,7 @@ TEST_CASE("GO-FRESH: sub-goals follow the path, edge transitions are real", "[re
     for (; j < buffer.capacity() && buffer.slot(j).kind == gofresh::GoFreshSlot::kSubgoal; ++j) {
       const Slot& sub = buffer.slot(j);
       REQUIRE(sub.state == main.state);
-      REQUIRE(sub.goal == f.graph.graph.node(path[static_cast<std::size_t>(subgoals)]).state);
+      REQUIRE(sub.goal == f.graph.node(path[static_cast<std::size_t>(subgoals)]).state);
       ++subgoals;
     }
     for (; j < buffer.capacity() && buffer.slot(j).kind == gofresh::GoFreshSlot::kEdge; ++j)
@@ -150,12 +150,12 @@ TEST_CASE("GO-FRESH: the memory on a user storage gives the same graph and rewar
   static_assert(std::is_same_v<decltype(dense.graph.topology()), const MatrixStorage&>);
   const auto& csr = f.graph;
   REQUIRE(dense.num_nodes() == csr.num_nodes());
-  REQUIRE(dense.graph.num_edges() == csr.graph.num_edges());
-  CHECK(csr.graph.num_edges() > 2 * csr.num_nodes());
+  REQUIRE(dense.num_edges() == csr.num_edges());
+  CHECK(csr.num_edges() > 2 * csr.num_nodes());
   for (Vertex v = 0; v < csr.num_nodes(); ++v) {
-    CHECK(dense.graph.node(v).state == csr.graph.node(v).state);
-    const auto a = dense.graph.out_edges(v);
-    const auto b = csr.graph.out_edges(v);
+    CHECK(dense.node(v).state == csr.node(v).state);
+    const auto a = dense.out_edges(v);
+    const auto b = csr.out_edges(v);
     REQUIRE(std::equal(a.begin(), a.end(), b.begin(), b.end()));
     for (const Vertex w : b) {
       CHECK(dense.edge_number(v, w) == csr.edge_number(v, w));
@@ -193,10 +193,10 @@ TEST_CASE("GO-FRESH: the memory on a user storage gives the same graph and rewar
   gofresh::save_graph(dir / "dense.bin", dense);
   const auto back = gofresh::load_graph<MatrixStorage>(dir / "dense.bin");
   const auto back_csr = gofresh::load_graph(dir / "dense.bin");
-  CHECK(back.graph.num_edges() == csr.graph.num_edges());
+  CHECK(back.num_edges() == csr.num_edges());
   CHECK(back.provenance.first_edge == back_csr.provenance.first_edge);
   CHECK(back.provenance.transitions == csr.provenance.transitions);
   for (Vertex v = 0; v < csr.num_nodes(); ++v)
-    for (const Vertex w : csr.graph.out_edges(v))
+    for (const Vertex w : csr.out_edges(v))
       REQUIRE(back.edge_number(v, w) == csr.edge_number(v, w));
 }

@@ -74,7 +74,7 @@ template <GraphStorage Storage>
     ++q.nodes_per_room[static_cast<std::size_t>(room[static_cast<std::size_t>(v)] - 1)];
   }
   for (Vertex u = 0; u < n; ++u)
-    for (const Vertex v : g.graph.out_edges(u))
+    for (const Vertex v : g.out_edges(u))
       if (std::abs(room[static_cast<std::size_t>(u)] - room[static_cast<std::size_t>(v)]) >= 2)
         ++q.non_adjacent_room_edges;
   std::array<std::vector<double>, 4> hops;

@@ -38,7 +38,7 @@ template <GraphStorage Storage>
   if (n > 1) {
     std::vector<std::vector<Vertex>> neighbours(static_cast<std::size_t>(n));
     for (Vertex u = 0; u < n; ++u)
-      for (const Vertex v : g.graph.out_edges(u))
+      for (const Vertex v : g.out_edges(u))
         if (v != u) {
           neighbours[static_cast<std::size_t>(u)].push_back(v);
           neighbours[static_cast<std::size_t>(v)].push_back(u);
@@ -56,7 +56,7 @@ template <GraphStorage Storage>
                         "bend through few nodes; use more data or more edges "
                         "(GraphBuilderConfig::edge_ratio 1), or fewer nodes (a lower threshold)"));
   }
-  const std::int64_t edges = g.graph.num_edges();
+  const std::int64_t edges = g.num_edges();
   if (edges > 0 && g.stats.connecting_edges > 0 &&
       static_cast<double>(g.stats.connecting_edges) >
           limits.max_connecting_fraction * static_cast<double>(edges))

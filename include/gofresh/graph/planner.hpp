@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/graph/builder_config.hpp"
@@ -64,6 +65,17 @@ struct GraphPlannerConfig {
                     cat("GraphPlannerConfig: patience must be >= 0, got ", patience));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const GraphPlannerConfig& c, F&& f) {
+  f("nearest_candidates", c.nearest_candidates);
+  f("reach_logit", c.reach_logit);
+  f("lookahead", c.lookahead);
+  f("direct_hops", c.direct_hops);
+  f("patience", c.patience);
+  f("on_stall", c.on_stall);
+}
 
 /// What the planner keeps of one episode: its goal and the waypoint it heads for.
 struct PlannerEpisode {

@@ -90,6 +90,11 @@ struct BasicReachabilityGraph {
   }
 
   [[nodiscard]] Vertex num_nodes() const noexcept { return graph.num_nodes(); }
+  [[nodiscard]] std::int64_t num_edges() const noexcept { return graph.num_edges(); }
+  /// Node v's payload (its dataset state, observation and embedding).
+  [[nodiscard]] const MemoryNode& node(Vertex v) const { return graph.node(v); }
+  /// The heads of u's edges, increasing.
+  [[nodiscard]] std::span<const Vertex> out_edges(Vertex u) const { return graph.out_edges(u); }
 
   /// Graph distance (hops) from dataset state s to dataset state g.
   [[nodiscard]] Hop graph_distance(Index s, Index g) const {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
@@ -24,6 +25,14 @@ struct EvaluationConfig {
   std::uint64_t seed = 0;  ///< goals and start noise; the same seed gives the same episodes
   Index max_steps = 0;     ///< policy steps per episode; 0 uses the environment's max_steps()
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const EvaluationConfig& c, F&& f) {
+  f("episodes", c.episodes);
+  f("seed", c.seed);
+  f("max_steps", c.max_steps);
+}
 
 /// Outcome of one episode.
 struct EpisodeOutcome {

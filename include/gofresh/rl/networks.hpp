@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/activations.hpp"
@@ -61,6 +62,22 @@ struct GoalNetworkConfig {
                         std::min(obs_dim, goal_size()), "], got ", relative_goal_dims));
   }
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp); `gaussian` is itself a
+/// config with for_each_field.
+template <class F>
+void for_each_field(const GoalNetworkConfig& c, F&& f) {
+  f("obs_dim", c.obs_dim);
+  f("goal_dim", c.goal_dim);
+  f("act_dim", c.act_dim);
+  f("head_hidden", c.head_hidden);
+  f("head_layers", c.head_layers);
+  f("head_features", c.head_features);
+  f("hidden", c.hidden);
+  f("trunk_layers", c.trunk_layers);
+  f("gaussian", c.gaussian);
+  f("relative_goal_dims", c.relative_goal_dims);
+}
 
 namespace detail {
 

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/fields.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/nn/batch_parallel.hpp"
 
@@ -18,6 +19,14 @@ struct TanhGaussianConfig {
   double log_std_max = 2.0;
   double epsilon = 1e-6;  ///< log(1 - tanh(u)^2 + epsilon) keeps the log-det finite at |a| = 1
 };
+
+/// Calls f(name, value) for every field of `c` (see core/fields.hpp).
+template <class F>
+void for_each_field(const TanhGaussianConfig& c, F&& f) {
+  f("log_std_min", c.log_std_min);
+  f("log_std_max", c.log_std_max);
+  f("epsilon", c.epsilon);
+}
 
 namespace detail {
 
