@@ -42,7 +42,8 @@ if(GOFRESH_BUILD_TESTS)
   add_executable(harness_test
     ${PROJECT_SOURCE_DIR}/tests/harness/run_config_test.cpp
     ${PROJECT_SOURCE_DIR}/tests/harness/presets_test.cpp
-    ${PROJECT_SOURCE_DIR}/tests/harness/stage_cache_test.cpp)
+    ${PROJECT_SOURCE_DIR}/tests/harness/stage_cache_test.cpp
+    ${PROJECT_SOURCE_DIR}/tests/harness/sweep_test.cpp)
   target_link_libraries(harness_test PRIVATE gofresh_dev Catch2::Catch2WithMain
     nlohmann_json::nlohmann_json)
   target_include_directories(harness_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

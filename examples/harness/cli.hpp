@@ -2,10 +2,12 @@
 #pragma once
 
 #include <charconv>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include <gofresh/core/config.hpp>
@@ -13,11 +15,36 @@
 
 namespace gofresh::examples {
 
-/// Runs `body` and turns any exception into a message on stderr and exit code 1.
+/// The exit code of a run that stopped on request (SIGUSR1, as SLURM sends before a job's time
+/// limit) after writing its checkpoint: EX_TEMPFAIL, "try again".
+inline constexpr int kPreemptedExitCode = 75;
+
+/// Thrown where a run stops on request, after its checkpoint is written.
+class Preempted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace detail {
+inline volatile std::sig_atomic_t stop_requested = 0;
+extern "C" inline void request_stop(int) { stop_requested = 1; }
+}  // namespace detail
+
+/// Whether SIGUSR1 asked the run to stop (after install_stop_request()).
+inline bool stop_requested() { return detail::stop_requested != 0; }
+
+/// From now on SIGUSR1 asks the run to stop at the next checkpoint.
+inline void install_stop_request() { std::signal(SIGUSR1, detail::request_stop); }
+
+/// Runs `body` and turns any exception into a message on stderr and exit code 1 (Preempted:
+/// kPreemptedExitCode).
 template <class Body>
 int run_main(const char* program, Body&& body) {
   try {
     return body();
+  } catch (const Preempted& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return kPreemptedExitCode;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return 1;

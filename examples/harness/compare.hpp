@@ -205,6 +205,46 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
   return out;
 }
 
+namespace detail {
+
+// A JSON value without its timings ("seconds" keys), so that two runs of the same work compare
+// equal.
+inline nlohmann::json without_timings(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("seconds");
+    for (auto& [k, v] : j.items()) v = without_timings(v);
+  }
+  return j;
+}
+
+}  // namespace detail
+
+/// The rows of a comparison and, per file, the trained policy and its evaluations (without
+/// timings): the same work gives the same JSON, byte for byte.
+/// @throws IoError naming a file that cannot be read.
+inline nlohmann::json comparison_json(const std::vector<MethodSummary>& rows,
+                                      const std::vector<std::string>& files) {
+  nlohmann::json j = {{"rows", nlohmann::json::array()}, {"runs", nlohmann::json::array()}};
+  for (const auto& r : rows)
+    j["rows"].push_back({{"row", r.method},
+                         {"seeds", r.seeds},
+                         {"success", r.success},
+                         {"success_std", r.success_std},
+                         {"anytime", r.anytime}});
+  for (const auto& file : files) {
+    const nlohmann::json run = nlohmann::json::parse(read_file(file), nullptr, false);
+    nlohmann::json entry = {{"file", file}};
+    if (run.is_object()) {
+      if (run.contains("policy") && run["policy"].is_object())
+        entry["policy"] = run["policy"].value("id", nlohmann::json());
+      for (const char* k : {"eval", "eval_planned"})
+        if (run.contains(k)) entry[k] = detail::without_timings(run[k]);
+    }
+    j["runs"].push_back(entry);
+  }
+  return j;
+}
+
 /// The lines of a metrics.jsonl file of the epochs before `epochs` (a resumed run keeps them).
 /// @throws IoError naming the file and line of a line that is not a JSON object with an
 /// integer "epoch".

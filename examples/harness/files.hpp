@@ -106,12 +106,13 @@ class DirectoryLock {
 class StageLock {
  public:
   /// Takes the writer's lock, waiting (with a message) while another run checks or builds.
+  /// `tag` names the lock files (.stages<tag>.lock): runs of one tag exclude each other.
   /// @throws IoError naming a lock file that cannot be opened.
-  StageLock(const std::filesystem::path& dir, std::string program)
+  StageLock(const std::filesystem::path& dir, std::string program, const std::string& tag = "")
       : dir_(dir), program_(std::move(program)) {
 #if defined(__unix__) || defined(__APPLE__)
-    use_ = open_lock(dir / ".stages.lock");
-    writer_ = open_lock(dir / ".stages-writer.lock");
+    use_ = open_lock(dir / (".stages" + tag + ".lock"));
+    writer_ = open_lock(dir / (".stages-writer" + tag + ".lock"));
     if (::flock(writer_, LOCK_EX | LOCK_NB) != 0) {
       std::fprintf(stderr, "%s: waiting for another run building the RNet and graph in %s\n",
                    program_.c_str(), dir_.c_str());

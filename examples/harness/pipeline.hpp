@@ -38,6 +38,8 @@ struct RunOptions {
   bool eval_only = false;             ///< evaluate the trained policy; write nothing else
   bool eval_trace = false;            ///< with eval_only: every episode's steps
   bool overwrite = false;             ///< replace the results of other settings
+  /// A stage cache shared between runs (StageContext::cache); empty: the output directory.
+  std::string cache;
 };
 
 /// The name of an evaluation-only result file: eval-<planner>[-<goal file's stem>].json, the
@@ -142,8 +144,10 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
   if (o.out.empty()) throw std::invalid_argument("--out: the output directory is empty");
   if (o.eval_trace && !o.eval_only)
     throw std::invalid_argument("--eval-trace traces an evaluation: give it with --eval-only");
-  for (const auto& [option, path] :
-       {std::pair{"--out", o.out}, {"data.dir", c.data.dir}, {"eval.goals", c.eval.goals}})
+  for (const auto& [option, path] : {std::pair{"--out", o.out},
+                                     {"--cache", o.cache},
+                                     {"data.dir", c.data.dir},
+                                     {"eval.goals", c.eval.goals}})
     check_utf8(option, path);
   set_num_threads(o.threads);
   const Method method = parse_method(c.policy.method);
@@ -163,12 +167,13 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
   // One run at a time writes a directory of results; the RNet and graph files it shares with
   // runs of other methods are locked apart (StageLock).
   const DirectoryLock lock(policy_stage ? method_dir : out);
+  // Temporaries of dead processes (by process id, so not in directories that runs on other
+  // machines share: a sweep's run directories and cache).
   if (!o.eval_only) {
-    remove_stale_temporaries(out);
+    if (o.cache.empty()) remove_stale_temporaries(out);
     remove_stale_temporaries(policy_stage ? method_dir : out);
   }
-  StageContext ctx{.program = spec.program, .out = out, .lock = std::nullopt};
-  if (!o.eval_only) ctx.lock.emplace(out, spec.program);
+  StageContext ctx{.program = spec.program, .out = out, .cache = o.cache, .lock = std::nullopt};
   json results = {{"config", to_json(c)}, {"threads", o.threads}};
 
   const EpisodeDataset data = dataset_stage(spec, c, env, results);
@@ -177,6 +182,12 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
       c.data.dir.empty() ? std::nullopt : std::optional(cat(std::hex, data.content_digest())),
       c.eval.goals.empty() ? std::nullopt : std::optional(file_digest(c.eval.goals)),
       env.num_goals());
+  // In a shared cache, runs of other stage keys write other files: only runs of the same memory
+  // exclude each other.
+  if (!o.cache.empty()) fs::create_directories(o.cache);
+  if (!o.eval_only)
+    ctx.lock.emplace(o.cache.empty() ? out : fs::path(o.cache), spec.program,
+                     o.cache.empty() ? std::string() : "-" + key_id(keys.graph));
   // Before training (an evaluation checks after the stages, so that a wrong seed or setting is
   // named by the stage it changes).
   auto check_results_file = [&] {

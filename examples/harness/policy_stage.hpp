@@ -29,6 +29,7 @@
 #include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>
 
+#include "cli.hpp"
 #include "compare.hpp"
 #include "files.hpp"
 #include "methods.hpp"
@@ -480,7 +481,12 @@ nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
           std::string all;
           for (const auto& l : metric_lines) all += l + "\n";
           write_file_atomic(dir / "metrics.jsonl", all);
-          if (r.eval || trainer.done()) save_checkpoint();
+          // Asked to stop (SIGUSR1, before a SLURM job's time limit): the checkpoint of this
+          // epoch, from which the requeued run resumes.
+          if (r.eval || trainer.done() || stop_requested()) save_checkpoint();
+          if (stop_requested() && !trainer.done())
+            throw Preempted(cat(method_name(method), ": stopped on request after epoch ",
+                                trainer.epoch(), "; ", checkpoint.string(), " resumes it"));
         }
         // A finished policy whose evaluations were of other goals (or of no planner) is evaluated
         // again, so that the results are always of this run's settings.

@@ -120,9 +120,19 @@ inline bool made_for(const std::string& program, const std::filesystem::path& pa
 struct StageContext {
   std::string program;
   std::filesystem::path out;
+  /// A cache shared between runs (--cache): stage files are named by their key
+  /// (rnet-<key id>.bin), so runs of any settings share it; empty: `out`, one file per stage.
+  std::filesystem::path cache;
   std::optional<StageLock> lock;
 
   [[nodiscard]] bool read_only() const noexcept { return !lock.has_value(); }
+  /// The file of `stage` ("rnet", "graph") made for `key`, with `suffix` when not in a cache.
+  [[nodiscard]] std::filesystem::path file(const std::string& stage, const nlohmann::json& key,
+                                           const std::string& suffix,
+                                           const std::string& ext) const {
+    if (!cache.empty()) return cache / (stage + "-" + key_id(key) + ext);
+    return out / (stage + suffix + ext);
+  }
   /// Before replacing a shared stage file.
   /// @pre !read_only()
   void will_write() { lock->will_write(); }

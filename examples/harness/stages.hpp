@@ -42,8 +42,8 @@ inline SiameseRNet<float> run_rnet_stage(StageContext& ctx, const RunConfig& c,
                                          nlohmann::json& results) {
   using nlohmann::json;
   const auto start = SteadyClock::now();
-  const std::filesystem::path path = ctx.out / ("rnet" + stage_suffix(c) + ".bin");
-  const std::filesystem::path meta = ctx.out / ("rnet" + stage_suffix(c) + ".json");
+  const std::filesystem::path path = ctx.file("rnet", key, stage_suffix(c), ".bin");
+  const std::filesystem::path meta = ctx.file("rnet", key, stage_suffix(c), ".json");
   SiameseRNet<float> rnet;
   json info;
   if (made_for(ctx.program, path, key, rnet_label, ctx.read_only())) {
@@ -99,9 +99,9 @@ inline GraphStage run_graph_stage(
   const auto start = SteadyClock::now();
   GraphBuilderConfig config = c.graph;
   config.seed = stage_seed(config.seed, c.seed);
-  const std::filesystem::path path = ctx.out / ("graph" + stage_suffix(c) + ".bin");
-  const std::filesystem::path meta = ctx.out / ("graph" + stage_suffix(c) + ".json");
-  const std::filesystem::path npz = ctx.out / ("graph" + stage_suffix(c) + ".npz");
+  const std::filesystem::path path = ctx.file("graph", key, stage_suffix(c), ".bin");
+  const std::filesystem::path meta = ctx.file("graph", key, stage_suffix(c), ".json");
+  const std::filesystem::path npz = ctx.file("graph", key, stage_suffix(c), ".npz");
   GraphStage stage;
   ReachabilityGraph& memory = stage.memory;
   if (made_for(ctx.program, path, key, graph_label, ctx.read_only())) {
