@@ -35,6 +35,9 @@ gofresh_add_example(umaze umaze.cpp)
 gofresh_embed_presets(umaze kUMazePresets)
 gofresh_add_example(custom_reachability_model custom_reachability_model.cpp)
 gofresh_add_example(own_environment own_environment.cpp)
+gofresh_add_example(memory_files memory_files.cpp)
+gofresh_add_example(plan_with_memory plan_with_memory.cpp)
+gofresh_add_example(custom_storage custom_storage.cpp)
 
 if(GOFRESH_BUILD_TESTS)
   # Unit tests of the harness (examples/harness), beside the command-line runs below.
@@ -57,6 +60,16 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_gofresh_minimal COMMAND gofresh_minimal 60 2 2)
   set_tests_properties(example_gofresh_minimal PROPERTIES
     PASS_REGULAR_EXPRESSION "room 4: final success [01]\\.[0-9]+.*overall: final success")
+  # One topic each: a memory's files, planning with it, a storage of one's own.
+  add_test(NAME example_memory_files COMMAND memory_files 60 2)
+  set_tests_properties(example_memory_files PROPERTIES
+    PASS_REGULAR_EXPRESSION "the loaded memory is the same.*exported")
+  add_test(NAME example_plan_with_memory COMMAND plan_with_memory 60 2)
+  set_tests_properties(example_plan_with_memory PROPERTIES
+    PASS_REGULAR_EXPRESSION "nodes on the path:.*first waypoint: node [0-9]+")
+  add_test(NAME example_custom_storage COMMAND custom_storage 60 2)
+  set_tests_properties(example_custom_storage PROPERTIES
+    PASS_REGULAR_EXPRESSION "the same graph as CSRGraph's: yes")
   # An environment of one's own through the whole pipeline, on a small budget.
   add_test(NAME example_own_environment COMMAND own_environment 60 5 1 2)
   set_tests_properties(example_own_environment PROPERTIES
