@@ -190,9 +190,10 @@ if(GOFRESH_INSTALL AND _compile_checks)
   # The installed package alone builds the examples that need nothing else.
   set(_examples "")
   if(GOFRESH_BUILD_EXAMPLES)
-    set(_examples ${PROJECT_SOURCE_DIR}/examples/own_environment.cpp
-      ${PROJECT_SOURCE_DIR}/examples/custom_reachability_model.cpp
-      ${PROJECT_SOURCE_DIR}/examples/dataset_info.cpp)
+    foreach(example quickstart gofresh_minimal own_environment custom_reachability_model
+        dataset_info memory_files plan_with_memory custom_storage)
+      list(APPEND _examples ${PROJECT_SOURCE_DIR}/examples/${example}.cpp)
+    endforeach()
   endif()
   foreach(mode find_package subdirectory)
     set(_mode_examples "")
