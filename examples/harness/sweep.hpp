@@ -9,7 +9,9 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -360,13 +362,23 @@ inline int run_local(const SweepPlan& plan, const std::filesystem::path& dir, in
   std::map<std::string, const SweepJob*> by_id;
   for (const auto& job : plan.jobs) by_id[job.id] = &job;
   std::map<std::string, std::string> state;  // done, failed, blocked, running
+#if defined(__unix__) || defined(__APPLE__)
   for (const auto& job : plan.jobs) {
     const std::string s = job_state(dir, job.id);
     if (s == "done") state[job.id] = "done";
     fs::remove(dir / "state" / (job.id + ".failed"));
-    fs::remove(dir / "state" / (job.id + ".running"));  // of a launcher that was killed
+    // A job of a launcher that was killed: gone, or still running on its own.
+    const fs::path running_file = dir / "state" / (job.id + ".running");
+    if (s == "running") {
+      const std::string pid = read_file(running_file);
+      const long p = std::strtol(pid.c_str(), nullptr, 10);
+      if (p > 0 && ::kill(static_cast<pid_t>(p), 0) == 0)
+        throw IoError(cat(running_file.string(), ": job ", job.id, " is still running (pid ", p,
+                          ") from an earlier launcher; wait for it or stop it, then run the sweep "
+                          "again"));
+      fs::remove(running_file);
+    }
   }
-#if defined(__unix__) || defined(__APPLE__)
   std::map<pid_t, std::string> running;
   auto write_state = [&](const std::string& id, const std::string& s, const std::string& text) {
     write_file_atomic(dir / "state" / (id + "." + s), text + "\n");

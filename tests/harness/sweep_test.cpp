@@ -160,6 +160,14 @@ TEST_CASE("run_local: runs in dependency order, stops the dependents of a failur
   CHECK(lines("ran_b") == 2);
   CHECK(lines("ran_c") == 1);
   CHECK(gofresh::examples::sweep_status(dir).second);
+  // A job left running by a launcher that was killed is not started twice.
+  const SweepPlan more{{sh("e", "echo e >> ran_e", {})}};
+  gofresh::write_file_atomic(dir / "state" / "e.running", std::to_string(::getpid()) + "\n");
+  CHECK_THROWS_WITH(gofresh::examples::run_local(more, dir, 1, "/bin/sh", "test"),
+                    Contains("job e is still running"));
+  gofresh::write_file_atomic(dir / "state" / "e.running", "999999999\n");  // no such process
+  CHECK(gofresh::examples::run_local(more, dir, 1, "/bin/sh", "test") == 0);
+  CHECK(lines("ran_e") == 1);
 }
 
 TEST_CASE("write_slurm_scripts: one array per kind, run in the sweep directory",
