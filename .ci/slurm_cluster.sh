@@ -19,6 +19,8 @@ case "${1:-}" in
 start)
   stop_daemons  # a fresh start: a slurmd left from before would not register again soon
   mkdir -p /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge
+  # The controller and the node are this host, by name.
+  getent hosts "$host" >/dev/null || echo "127.0.0.1 $host" >> /etc/hosts
   if [ ! -s /etc/munge/munge.key ]; then
     mkdir -p /etc/munge
     dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 2>/dev/null
