@@ -33,6 +33,9 @@ done
 [ "$signalled" = yes ] || { echo "sweep test: the policy job never ran" >&2; exit 1; }
 for _ in $(seq 1 900); do
   [ -z "$(squeue -h -j "$arrays" 2>/dev/null)" ] && break
+  # A requeued task waits out a begin time of a minute or two; start it now.
+  squeue -h -r -j "$policy" -o '%i %r' 2>/dev/null | awk '$2 == "BeginTime" {print $1}' |
+    while read -r task; do scontrol update JobId="$task" StartTime=now 2>/dev/null || true; done
   sleep 1
 done
 "$program" sweep status "$work/slurm" || { echo "sweep test: the SLURM sweep did not finish" >&2; exit 1; }
