@@ -19,7 +19,7 @@ first=$(head -n 1 "$work/slurm/slurm/policy.jobs" | cut -d' ' -f1)
 metrics=$(grep -o "'runs/[^']*'" "$work/slurm/slurm/policy.jobs" | head -n 1 | tr -d "'")
 method=$(head -n 1 "$work/slurm/slurm/policy.jobs" | grep -o "policy.method=[a-z-]*" | cut -d= -f2)
 signalled=no
-for _ in $(seq 1 600); do
+for _ in $(seq 1 1500); do
   if [ -f "$work/slurm/$metrics/$method/metrics.jsonl" ] &&
      [ "$(wc -l < "$work/slurm/$metrics/$method/metrics.jsonl")" -ge 3 ]; then
     # SLURM refuses signals while a task starts up ("try again later").
