@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
-#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -67,22 +66,6 @@ inline std::string check_seed(const std::string& v) {
   if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos || ec != std::errc() ||
       end != v.data() + v.size())
     return cat("the seed must be an integer in [0, 18446744073709551615], got '", v, "'");
-  return {};
-}
-
-/// A CLI11 check for a setting the float networks read: a positive number that a float holds
-/// as a normal number (a smaller one would be read as 0, a larger one as infinity).
-inline std::string positive_float(const std::string& v) {
-  double value = 0;
-  const char* end = v.data() + v.size();
-  const auto [stop, ec] = std::from_chars(v.data(), end, value);
-  if (v.empty() || stop != end || (ec != std::errc() && ec != std::errc::result_out_of_range))
-    return cat("'", v, "' is not a number");
-  constexpr double low = std::numeric_limits<float>::min(),
-                   high = std::numeric_limits<float>::max();
-  if (ec == std::errc::result_out_of_range || !(value >= low && value <= high))
-    return cat(v, " is outside (0, 3.4e38]: it must be a positive number that a float holds (",
-               "at least ", low, ")");
   return {};
 }
 

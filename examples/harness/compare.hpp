@@ -148,22 +148,29 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
   std::map<std::string, std::size_t> index;
   std::map<std::string, std::map<std::string, std::vector<double>>> values;
   std::map<std::string, std::vector<double>> anytime;
-  // method -> setting -> distinct values
+  // Each evaluation's settings, once; per method: setting -> distinct values, and how many of
+  // the method's evaluations have the setting.
+  std::vector<std::map<std::string, std::string>> settings_of;
   std::map<std::string, std::map<std::string, std::map<std::string, bool>>> values_of;
-  auto method_of = [](const Evaluation& e) {
-    return (*e.run)["policy"]["method"].get<std::string>();
-  };
-  for (const auto& ev : evals)
-    for (const auto& [k, v] : run_settings(*ev.run, ev.eval)) values_of[method_of(ev)][k][v] = true;
+  std::map<std::string, std::map<std::string, std::size_t>> having;
+  std::map<std::string, std::size_t> evals_of;
   for (const auto& ev : evals) {
+    settings_of.push_back(run_settings(*ev.run, ev.eval));
+    const std::string method = (*ev.run)["policy"]["method"].get<std::string>();
+    ++evals_of[method];
+    for (const auto& [k, v] : settings_of.back()) {
+      values_of[method][k][v] = true;
+      ++having[method][k];
+    }
+  }
+  for (std::size_t e = 0; e < evals.size(); ++e) {
+    const auto& ev = evals[e];
     const auto& j = *ev.run;
-    const auto settings = run_settings(j, ev.eval);
-    std::string label = method_of(ev);
+    const auto& settings = settings_of[e];
+    std::string label = j["policy"]["method"].get<std::string>();
     std::string differs;
     for (const auto& [k, vs] : values_of[label]) {
-      const bool everywhere = std::all_of(evals.begin(), evals.end(), [&](const Evaluation& r) {
-        return method_of(r) != label || run_settings(*r.run, r.eval).contains(k);
-      });
+      const bool everywhere = having[label][k] == evals_of[label];
       if (vs.size() < 2 && everywhere) continue;
       const auto it = settings.find(k);
       std::string v = it == settings.end() ? "-" : it->second;

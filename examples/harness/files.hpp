@@ -54,10 +54,11 @@ inline void json_differences(const nlohmann::json& a, const nlohmann::json& b,
   }
 }
 
-/// json_differences as one line: "a.b, c" ("" when they are equal).
-inline std::string differences_text(const nlohmann::json& a, const nlohmann::json& b) {
+/// json_differences as one line: "a.b, c" ("" when they are equal), each path after `prefix`.
+inline std::string differences_text(const nlohmann::json& a, const nlohmann::json& b,
+                                    const std::string& prefix = "") {
   std::vector<std::string> differ;
-  json_differences(a, b, "", differ);
+  json_differences(a, b, prefix, differ);
   std::string which;
   for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
   return which;

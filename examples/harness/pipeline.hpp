@@ -71,11 +71,8 @@ inline void check_replacement(const fs::path& path, const json& config, const st
       policy == nullptr || !policy->is_object() || !policy->contains("id") ||
       ((*policy)["id"].is_string() && (*policy)["id"].get<std::string>() == id);
   if (before == config && same_policy) return;
-  std::vector<std::string> differ;
-  json_differences(before, config, "config", differ);
-  if (differ.empty()) differ.push_back("the trained policy (policy.id)");
-  std::string which;
-  for (const auto& d : differ) which += (which.empty() ? "" : ", ") + d;
+  std::string which = differences_text(before, config, "config");
+  if (which.empty()) which = "the trained policy (policy.id)";
   throw std::invalid_argument(cat(path.string(), " holds the results of other settings (", which,
                                   "); choose another --out, or add --overwrite to replace them"));
 }

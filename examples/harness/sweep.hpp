@@ -359,8 +359,6 @@ inline int run_local(const SweepPlan& plan, const std::filesystem::path& dir, in
   fs::create_directories(dir / "state");
   fs::create_directories(dir / "logs");
   const DirectoryLock lock(dir);
-  std::map<std::string, const SweepJob*> by_id;
-  for (const auto& job : plan.jobs) by_id[job.id] = &job;
   std::map<std::string, std::string> state;  // done, failed, blocked, running
 #if defined(__unix__) || defined(__APPLE__)
   for (const auto& job : plan.jobs) {

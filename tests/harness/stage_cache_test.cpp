@@ -12,11 +12,6 @@ using gofresh::examples::StageKeys;
 
 namespace {
 
-template <class T>
-struct is_optional : std::false_type {};
-template <class T>
-struct is_optional<std::optional<T>> : std::true_type {};
-
 // Another valid value of a setting.
 template <class V>
 void perturb(V& v) {
@@ -26,7 +21,7 @@ void perturb(V& v) {
     v = gofresh::examples::enum_names(V{}).back().first == v
             ? gofresh::examples::enum_names(V{}).front().first
             : gofresh::examples::enum_names(V{}).back().first;
-  } else if constexpr (is_optional<V>::value) {
+  } else if constexpr (gofresh::examples::detail::is_optional<V>::value) {
     v = v ? std::nullopt : std::optional(typename V::value_type{3});
   } else if constexpr (std::is_floating_point_v<V>) {
     v = std::isnan(v) ? V(1e-3) : v * 2 + 1;
