@@ -154,6 +154,7 @@ int run_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, const Prog
   const SweepPlan plan = plan_sweep(spec, presets, s);
   const fs::path dir = o.sweep_out;
   fs::create_directories(dir);
+  if (fs::exists(dir / "plan.json")) forget_changed_jobs(read_plan(dir / "plan.json"), plan, dir);
   write_json(dir / "plan.json", plan_json(plan));
   write_file_atomic(dir / "sweep.json", read_file(o.sweep_file));
   // The jobs run this program in the sweep directory, goal files as the sweep file gave them.

@@ -196,13 +196,16 @@ inline std::string path_safe(std::string s) {
 /// Plans `s` for the program of `spec`: one RNet job per RNet key and one graph job per graph
 /// key (for the runs that use the memory: the methods on the RNet, and any run evaluated with
 /// the planner), one policy job per distinct trained policy (a grid value that does not change a
-/// method's policy trains it once), one job per evaluation and a final compare.
+/// method's policy trains it once), one job per distinct evaluation (a grid over eval settings
+/// evaluates the one policy with each) and a final compare.
 /// @throws std::invalid_argument naming a setting or preset of the sweep at fault.
 template <GoalEnvironment E>
 SweepPlan plan_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, const SweepSpec& s) {
   SweepPlan plan;
   std::set<std::string> have;
-  std::map<std::string, std::string> policy_of;  // policy key id -> its job
+  // policy key id -> its job and folder
+  std::map<std::string, std::pair<std::string, std::string>> policy_of;
+  std::set<std::string> evaluated;
   std::vector<std::string> results;
   // The grid's combinations, the first setting slowest.
   std::vector<std::vector<std::string>> combos = {{}};
@@ -258,25 +261,32 @@ SweepPlan plan_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, con
                {}});
           policy_deps = {graph};
         }
-        const std::string out = cat("runs/", variant, "-s", seed);
+        // A policy is trained once: a combination that changes only its evaluation (a grid over
+        // eval.*) evaluates the policy of the first combination that trained it, in its folder.
         const std::string policy_key = key_id(keys.policy);
-        if (policy_of.contains(policy_key)) continue;  // the same policy, trained once
-        const std::string policy = cat("policy-", variant, "-s", seed, "-", method);
-        policy_of[policy_key] = policy;
-        const std::string result = out + "/" + method + "/results.json";
-        later.push_back({policy, "policy", with({"--out", out}), policy_deps, {result}});
-        results.push_back(result);
-        for (const auto& e : s.evaluations) {
-          RunConfig ec = c;
-          ec.eval.mode = e.planner;
-          ec.eval.goals = e.goals;  // the file's name, for the result file's
+        const auto [trained, fresh] =
+            policy_of.try_emplace(policy_key, cat("policy-", variant, "-s", seed, "-", method),
+                                  cat("runs/", variant, "-s", seed));
+        const std::string& policy = trained->second.first;
+        const std::string& out = trained->second.second;
+        // The evaluations planned so far, by their settings and goal file; without the planner
+        // its settings do not count.
+        auto eval_key = [&](RunConfig ec) {
+          if (ec.eval.mode == "none") ec.eval.planner = {};
+          return cat(policy_key, "/",
+                     key_id(stage_keys(ec, spec.program, std::nullopt, std::nullopt, 0).eval), "/",
+                     ec.eval.goals);
+        };
+        if (fresh) {
+          const std::string result = out + "/" + method + "/results.json";
+          later.push_back({policy, "policy", with({"--out", out}), policy_deps, {result}});
+          results.push_back(result);
+          evaluated.insert(eval_key(c));
+        }
+        auto evaluate = [&](const RunConfig& ec, std::vector<std::string> extra) {
+          if (!evaluated.insert(eval_key(ec)).second) return;
           const std::string file = out + "/" + method + "/" + eval_only_file_name(ec);
-          std::vector<std::string> extra = {"--out", out, "--eval-only", "--planner", e.planner};
-          // Jobs run in the sweep directory: a goal file by its absolute path.
-          if (!e.goals.empty())
-            extra.insert(
-                extra.end(),
-                {"--eval-goals", std::filesystem::absolute(e.goals).lexically_normal().string()});
+          extra.insert(extra.begin(), {"--out", out, "--eval-only"});
           later.push_back({cat("eval-", variant, "-s", seed, "-", method, "-",
                                detail::path_safe(std::filesystem::path(file).stem().string())),
                            "eval",
@@ -284,6 +294,19 @@ SweepPlan plan_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, con
                            {policy},
                            {file}});
           results.push_back(file);
+        };
+        evaluate(c, {});  // a combination whose policy another trained: its own evaluation
+        for (const auto& e : s.evaluations) {
+          RunConfig ec = c;
+          ec.eval.mode = e.planner;
+          ec.eval.goals = e.goals;  // the file's name, for the result file's
+          std::vector<std::string> extra = {"--planner", e.planner};
+          // Jobs run in the sweep directory: a goal file by its absolute path.
+          if (!e.goals.empty())
+            extra.insert(
+                extra.end(),
+                {"--eval-goals", std::filesystem::absolute(e.goals).lexically_normal().string()});
+          evaluate(ec, extra);
         }
       }
   }
@@ -327,6 +350,21 @@ inline SweepPlan read_plan(const std::filesystem::path& file) {
     throw IoError(cat(file.string(), ": not a sweep plan (", e.what(), ")"));
   }
   return plan;
+}
+
+/// Forgets that a job of `before` (the sweep directory's earlier plan) is done when the job of
+/// the same id in `after` runs otherwise (other arguments: a sweep file edited, or the compare
+/// of a sweep grown by methods or seeds), so that it runs again; jobs whose arguments are the
+/// same keep their state.
+inline void forget_changed_jobs(const SweepPlan& before, const SweepPlan& after,
+                                const std::filesystem::path& dir) {
+  std::map<std::string, const SweepJob*> old;
+  for (const auto& job : before.jobs) old[job.id] = &job;
+  for (const auto& job : after.jobs) {
+    const auto it = old.find(job.id);
+    if (it != old.end() && it->second->args != job.args)
+      std::filesystem::remove(dir / "state" / (job.id + ".done"));
+  }
 }
 
 /// A job's state in the sweep directory: done (state/<id>.done), failed (state/<id>.failed,

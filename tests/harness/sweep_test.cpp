@@ -108,6 +108,50 @@ TEST_CASE("plan_sweep: the HER family alone needs no memory unless evaluated wit
                     Contains("policy.sac.alpha=1e-999"));
 }
 
+TEST_CASE("plan_sweep: a grid over evaluation settings trains each policy once",
+          "[harness][sweep]") {
+  gofresh::examples::SweepSpec s;
+  s.preset = "tiny";
+  s.seeds = {0, 1};
+  s.methods = {"gofresh"};
+  s.grid = {{"eval.planner.lookahead", {"1", "3"}}};
+  s.evaluations = {{.planner = "both", .goals = ""}, {.planner = "none", .goals = ""}};
+  const SweepPlan plan = gofresh::examples::plan_sweep(maze_spec(), maze_presets(), s);
+  std::map<std::string, int> kinds;
+  for (const auto& j : plan.jobs) ++kinds[j.kind];
+  CHECK(kinds["policy"] == 2);
+  // Per seed: lookahead 3 with the preset's mode (both, as the first evaluation asks: once),
+  // and planner none, the same for both lookaheads (once).
+  CHECK(kinds["eval"] == 2 * 2);
+  const auto jobs = by_id(plan);
+  const SweepJob& l3 = *jobs.at("eval-lookahead=3-s1-gofresh-eval-none-and-graph-L3");
+  CHECK(l3.deps == std::vector<std::string>{"policy-lookahead=1-s1-gofresh"});
+  CHECK(std::find(l3.args.begin(), l3.args.end(), "runs/lookahead=1-s1") != l3.args.end());
+  CHECK(std::find(l3.args.begin(), l3.args.end(), "eval.planner.lookahead=3") != l3.args.end());
+  CHECK(l3.results ==
+        std::vector<std::string>{"runs/lookahead=1-s1/gofresh/eval-none-and-graph-L3.json"});
+}
+
+TEST_CASE("forget_changed_jobs: a grown sweep reruns its compare, not its done runs",
+          "[harness][sweep]") {
+  const auto dir = fresh_dir("gofresh_sweep_grown");
+  gofresh::examples::SweepSpec s;
+  s.preset = "tiny";
+  s.methods = {"gofresh"};
+  const SweepPlan before = gofresh::examples::plan_sweep(maze_spec(), maze_presets(), s);
+  fs::create_directories(dir / "state");
+  for (const auto& j : before.jobs)
+    gofresh::write_file_atomic(dir / "state" / (j.id + ".done"), "0\n");
+  s.methods = {"gofresh", "her"};
+  const SweepPlan after = gofresh::examples::plan_sweep(maze_spec(), maze_presets(), s);
+  gofresh::examples::forget_changed_jobs(before, after, dir);
+  for (const auto& j : before.jobs) {
+    INFO(j.id);
+    CHECK(gofresh::examples::job_state(dir, j.id) == (j.kind == "compare" ? "" : "done"));
+  }
+  CHECK(gofresh::examples::job_state(dir, "policy-base-s0-her").empty());
+}
+
 TEST_CASE("read_sweep: names the field at fault", "[harness][sweep]") {
   const auto dir = fresh_dir("gofresh_sweep_file");
   auto with = [&](const std::string& text) {
