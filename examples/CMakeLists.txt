@@ -224,7 +224,7 @@ if(GOFRESH_BUILD_TESTS)
       --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/umaze_goals.csv)
   set_tests_properties(example_umaze_tiny_eval_goals PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
-    PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-umaze_goals.json")
+    PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-gain2-r3-umaze_goals.json")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"

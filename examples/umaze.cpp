@@ -136,6 +136,7 @@ int main(int argc, char** argv) {
   defaults.rnet.model = gofresh::envs::umaze_rnet_config();
   defaults.rnet.sampler.tau_reach = 5;
   defaults.eval.planner.patience = 2 * defaults.rnet.sampler.tau_reach;
+  defaults.eval.goal_gain.dims = 2;  // x and y
   const gofresh::examples::EnvironmentSpec<gofresh::envs::UMazeGoalEnv> spec{
       .program = "umaze",
       .groups_key = "rooms",

@@ -101,7 +101,8 @@ gofresh_add_test(relabel_test
 gofresh_add_test(rl_test
   rl/concepts_test.cpp
   rl/networks_test.cpp
-  rl/sac_test.cpp)
+  rl/sac_test.cpp
+  rl/goal_gain_test.cpp)
 
 gofresh_add_test(envs_test
   envs/point_umaze_test.cpp

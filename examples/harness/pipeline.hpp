@@ -49,7 +49,7 @@ inline std::string eval_only_file_name(const RunConfig& c) {
   const std::string label = c.eval.mode == "none"    ? planner_label(0)
                             : c.eval.mode == "graph" ? planned
                                                      : "none-and-" + planned;
-  return "eval-" + label + goals_label(c.eval.goals) + ".json";
+  return "eval-" + label + goal_gain_label(c.eval.goal_gain) + goals_label(c.eval.goals) + ".json";
 }
 
 /// Refuses to replace a result file of another trained policy or other settings: the earlier

@@ -54,15 +54,23 @@ inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
 
 /// The label of a planner's settings: planner_label, then what departs from the library's
 /// defaults (GraphPlannerConfig): "-D<hops>" for other direct hops, "-P<patience>" for another
-/// patience, "-n" when a stalled waypoint gives way to the next one rather than the goal.
+/// patience, for another on_stall "-g" (the goal), "-n" (the next waypoint) or "-b" (back off).
 inline std::string planner_label(const GraphPlannerConfig& c) {
   const GraphPlannerConfig defaults;
   std::string label = planner_label(c.lookahead, c.reach_logit);
   if (std::max(c.direct_hops, c.lookahead) != std::max(defaults.direct_hops, c.lookahead))
     label += cat("-D", c.direct_hops);
   if (c.patience != defaults.patience) label += cat("-P", c.patience);
-  if (c.on_stall != defaults.on_stall) label += "-n";
+  if (c.on_stall != defaults.on_stall)
+    label += c.on_stall == PlannerStall::kGoal           ? "-g"
+             : c.on_stall == PlannerStall::kNextWaypoint ? "-n"
+                                                         : "-b";
   return label;
+}
+
+/// The label of a goal gain in result file names: "" when it is off, else "-gain<g>-r<radius>".
+inline std::string goal_gain_label(const GoalGainConfig& c) {
+  return c.active() ? cat("-gain", c.gain, "-r", c.radius) : "";
 }
 
 /// The suffix an evaluation on a goal file adds to its result file's name: "" for the built-in
@@ -324,8 +332,9 @@ nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
         const Index first_epoch = trainer.epoch();
         const auto loop_start = std::chrono::steady_clock::now();
         auto evaluate_agent = [&](Agent& a, bool planned) {
+          // The gain under the planner, so that waypoints get it too.
           auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-            return agent_act(a, obs, goal);
+            return agent_act(a, obs, apply_goal_gain(c.eval.goal_gain, obs, goal));
           };
           if (!run.trace) {
             if (!planned) return evaluate(env, act, eval_config);
@@ -363,7 +372,7 @@ nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
           }
           const fs::path path =
               dir / cat("trace-", planned ? planner_label(planner->config()) : planner_label(0),
-                        ".jsonl");
+                        goal_gain_label(c.eval.goal_gain), ".jsonl");
           write_file_atomic(path, lines);
           std::fprintf(stderr, "%s: wrote %s\n", program.c_str(), path.c_str());
           return r;

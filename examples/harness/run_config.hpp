@@ -26,6 +26,7 @@
 #include <gofresh/relabel/graph_reward.hpp>
 #include <gofresh/relabel/hindsight.hpp>
 #include <gofresh/rl/evaluation.hpp>
+#include <gofresh/rl/goal_gain.hpp>
 #include <gofresh/rl/networks.hpp>
 #include <gofresh/rl/offline_trainer.hpp>
 #include <gofresh/rl/sac.hpp>
@@ -70,6 +71,9 @@ struct EvalConfig {
   std::string mode = "both";
   std::string goals;  ///< a goal file; empty: the environment's own goals
   GraphPlannerConfig planner;
+  /// The goal (or waypoint) handed to the policy moved away from the state when near, with
+  /// and without the planner (GoalGainConfig; gain 1: as given, the paper's protocol).
+  GoalGainConfig goal_gain;
   Index episodes = 500;
   Index max_steps = 0;  ///< 0: the environment's
 };
@@ -113,6 +117,7 @@ void for_each_field(const EvalConfig& c, F&& f) {
   f("mode", c.mode);
   f("goals", c.goals);
   f("planner", c.planner);
+  f("goal_gain", c.goal_gain);
   f("episodes", c.episodes);
   f("max_steps", c.max_steps);
 }
@@ -148,7 +153,9 @@ inline const std::vector<std::pair<GoFreshReward, const char*>>& enum_names(GoFr
 }
 inline const std::vector<std::pair<PlannerStall, const char*>>& enum_names(PlannerStall) {
   static const std::vector<std::pair<PlannerStall, const char*>> names = {
-      {PlannerStall::kGoal, "goal"}, {PlannerStall::kNextWaypoint, "next_waypoint"}};
+      {PlannerStall::kGoal, "goal"},
+      {PlannerStall::kNextWaypoint, "next_waypoint"},
+      {PlannerStall::kBackOff, "back_off"}};
   return names;
 }
 
@@ -367,6 +374,7 @@ inline void validate(const RunConfig& c, const std::vector<std::string>& methods
   check("policy.sac", c.policy.sac);
   check("policy.trainer", c.policy.trainer);
   check("eval.planner", c.eval.planner);
+  check("eval.goal_gain", c.eval.goal_gain);
   bool known = false;
   std::string names;
   for (const auto& m : methods) {

@@ -72,6 +72,7 @@
 
 #include "gofresh/rl/concepts.hpp"
 #include "gofresh/rl/evaluation.hpp"
+#include "gofresh/rl/goal_gain.hpp"
 #include "gofresh/rl/networks.hpp"
 #include "gofresh/rl/offline_trainer.hpp"
 #include "gofresh/rl/sac.hpp"

@@ -152,6 +152,43 @@ TEST_CASE("GraphPlanner: a waypoint not reached within the patience gives way",
                     Catch::Matchers::Contains("patience"));
 }
 
+TEST_CASE("GraphPlanner: a stalled waypoint sends the policy back to the one it passed",
+          "[graph][planner]") {
+  const auto g = line_memory();
+  const NearModel model;
+  // kBackOff is the default. At x = 4.2 the state's node is node 1; node 2 (x = 6, 1.8 away)
+  // is within reach and passed for node 3 (x = 9), which is not: a policy stuck there, as at a
+  // wall corner, stalls.
+  const gofresh::GraphPlanner planner(g, model, {.direct_hops = 0, .patience = 2});
+  CHECK(planner.config().on_stall == gofresh::PlannerStall::kBackOff);
+  auto ep = planner.start(point(27, 0));
+  for (int t = 0; t < 2; ++t) CHECK(same(planner.goal_for(ep, point(4.2f, 0)), point(9, 0)));
+  CHECK(ep.passed == 2);
+  // Stalled: back to node 2, held although within reach, until the state's node is node 2.
+  CHECK(same(planner.goal_for(ep, point(4.2f, 0)), point(6, 0)));
+  CHECK(ep.stalls == 1);
+  CHECK(ep.hold);
+  CHECK_FALSE(ep.direct);
+  CHECK(same(planner.goal_for(ep, point(4.4f, 0)), point(6, 0)));
+  // At node 2: on along the path.
+  CHECK(same(planner.goal_for(ep, point(6, 0)), point(9, 0)));
+  CHECK_FALSE(ep.hold);
+  // Stuck for good: sent back to node 2 and never there, the second stall hands over the goal.
+  auto stuck = planner.start(point(27, 0));
+  int stalls_seen = 0;
+  for (int t = 0; t < 40 && !stuck.direct; ++t) {
+    (void)planner.goal_for(stuck, point(4.2f, 0));
+    stalls_seen = static_cast<int>(stuck.stalls);
+  }
+  CHECK(stuck.direct);
+  CHECK(stalls_seen == 2);
+  // With nothing passed, a stall hands over the goal at once (as kGoal does).
+  auto none = planner.start(point(27, 0));
+  for (int t = 0; t < 3; ++t) (void)planner.goal_for(none, point(0, 0));
+  CHECK(none.direct);
+  CHECK(none.stalls == 1);
+}
+
 TEST_CASE("GraphPlanner: a goal the graph cannot reach is handed to the policy",
           "[graph][planner]") {
   // Two chains with no link between them.

@@ -26,6 +26,12 @@ namespace gofresh {
 enum class PlannerStall {
   kGoal,          ///< hand the policy the goal itself for the rest of the episode
   kNextWaypoint,  ///< pass the waypoint for the next one along the path
+  /// Head back for the waypoint last passed for being within reach, and pass it again only once
+  /// the state's own node is that waypoint; with none passed since the last stall (the policy
+  /// never got back), or at the third stall, the goal itself. Around a wall corner the waypoint
+  /// within reach is the corner's and the one beyond it lies behind the wall: a policy sent on at
+  /// once drives into the wall, one sent back to the corner's node first goes round.
+  kBackOff,
 };
 
 /// GraphPlanner settings.
@@ -48,7 +54,7 @@ struct GraphPlannerConfig {
   /// test never accepts would otherwise hold the episode; 0 holds it until it is reached. About
   /// twice the steps an edge spans (tau_reach) suits: the default is the U-maze's (tau_reach 5).
   Index patience = 10;
-  PlannerStall on_stall = PlannerStall::kGoal;
+  PlannerStall on_stall = PlannerStall::kBackOff;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -87,6 +93,8 @@ struct PlannerEpisode {
   Index held = 0;          ///< steps the current waypoint has been held
   Index stalls = 0;        ///< waypoints given up for want of patience
   bool direct = false;     ///< the planner gave up: the goal itself from now on
+  Vertex passed = -1;      ///< the waypoint last passed for being within reach (kBackOff)
+  bool hold = false;       ///< the waypoint is passed only once the state's node is it
 };
 
 /// The goal the planner hands a policy, and the node it comes from (-1: the goal itself).
@@ -109,11 +117,13 @@ struct PlannerWaypoint {
 ///   already closer to the goal than the waypoint (the policy overshot, or was pushed back); a
 ///   waypoint within reach (R(s -> waypoint) > `reach_logit`) is passed for the node L hops
 ///   beyond it, and a waypoint that reaches g_node hands over to the goal;
-/// - a waypoint held for `patience` steps without being reached stalls the episode: the goal
-///   itself from then on (or, with PlannerStall::kNextWaypoint, the next waypoint). A policy
-///   that drives into a wall corner toward a waypoint the RNet judged reachable from the other
-///   side would otherwise stay there; heading for the goal, it gets only what it gets without
-///   the planner.
+/// - a waypoint held for `patience` steps without being reached stalls the episode. By default
+///   (PlannerStall::kBackOff) the policy is sent back to the waypoint it last passed, which is
+///   passed again only at its own node; with none passed since the last stall, or at the third
+///   stall, the goal itself from then on (PlannerStall::kGoal: always the goal; kNextWaypoint: the
+///   next waypoint). A policy that drives into a wall corner toward a waypoint beyond it would
+///   otherwise stay there; heading for the goal, it gets only what it gets without the
+///   planner.
 ///
 /// It keeps per-episode state (PlannerEpisode: the waypoint), not a stateless query: nearest
 /// nodes of consecutive states flicker between neighbouring nodes, and a waypoint chosen afresh
@@ -233,20 +243,34 @@ class GraphPlanner {
     if (ep.waypoint < 0 || !paths.reachable(ep.waypoint, g) ||
         paths.hops(here, g) < paths.hops(ep.waypoint, g)) {
       ep.waypoint = ahead(here);
+      ep.hold = false;
       ++ep.replans;
     }
-    while (ep.waypoint != g && within_reach(e, graph_->graph.node(ep.waypoint).embedding))
+    if (ep.hold && here == ep.waypoint) ep.hold = false;
+    while (!ep.hold && ep.waypoint != g &&
+           within_reach(e, graph_->graph.node(ep.waypoint).embedding)) {
+      ep.passed = ep.waypoint;
       ep.waypoint = ahead(ep.waypoint);
+    }
     ep.held = ep.waypoint == before ? ep.held + 1 : 0;
     if (config_.patience > 0 && ep.held >= config_.patience && ep.waypoint != g) {
       ++ep.stalls;
       ep.held = 0;
-      if (config_.on_stall == PlannerStall::kGoal) {
+      const bool back_off =
+          config_.on_stall == PlannerStall::kBackOff && ep.passed >= 0 && ep.stalls < 3;
+      if (config_.on_stall == PlannerStall::kGoal ||
+          (config_.on_stall == PlannerStall::kBackOff && !back_off)) {
         ep.direct = true;
         ep.waypoint = -1;
         return ep.goal;
       }
-      ep.waypoint = ahead(ep.waypoint);
+      if (back_off) {
+        ep.waypoint = ep.passed;
+        ep.passed = -1;
+        ep.hold = true;
+      } else {
+        ep.waypoint = ahead(ep.waypoint);
+      }
     }
     if (ep.waypoint == g) {
       ep.waypoint = -1;
