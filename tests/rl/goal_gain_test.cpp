@@ -16,9 +16,13 @@ namespace {
 Matrix<float> stops_short(const Matrix<float>& obs, const Matrix<float>& goals) {
   Matrix<float> a = Matrix<float>::Zero(2, obs.cols());
   for (Eigen::Index k = 0; k < obs.cols(); ++k) {
-    const gofresh::Vector<float> d = goals.col(k).head(2) - obs.col(k).head(2);
-    const float n = d.norm();
-    if (n > 1.1f) a.col(k) = d / n * std::min(1.f, 0.5f * (n - 1.1f));
+    // Scalars, not a 2-vector: GCC 12 warns of out-of-bounds packet loads on one.
+    const float dx = goals(0, k) - obs(0, k), dy = goals(1, k) - obs(1, k);
+    const float n = std::hypot(dx, dy);
+    if (n <= 1.1f) continue;
+    const float step = std::min(1.f, 0.5f * (n - 1.1f)) / n;
+    a(0, k) = dx * step;
+    a(1, k) = dy * step;
   }
   return a;
 }
@@ -59,7 +63,7 @@ TEST_CASE("GoalGainPolicy: a policy that stops short of the goal ends inside the
     Matrix<float> obs = Matrix<float>::Zero(2, 1), goal(2, 1);
     goal << 6, 8;  // 10 away
     for (int t = 0; t < 40; ++t) obs += policy(obs, goal);
-    return (goal - obs).norm();
+    return std::hypot(goal(0, 0) - obs(0, 0), goal(1, 0) - obs(1, 0));
   };
   CHECK(run({}) == Approx(1.1f).margin(1e-4));  // alone: 1.1 short, outside a radius of 1
   CHECK(run({.gain = 2.0, .radius = 3.0, .dims = 2}) == Approx(0.55f).margin(1e-3));
