@@ -333,9 +333,10 @@ nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
         const auto loop_start = std::chrono::steady_clock::now();
         auto evaluate_agent = [&](Agent& a, bool planned) {
           // The gain under the planner, so that waypoints get it too.
-          auto act = [&](const Matrix<float>& obs, const Matrix<float>& goal) {
-            return agent_act(a, obs, apply_goal_gain(c.eval.goal_gain, obs, goal));
-          };
+          GoalGainPolicy act(c.eval.goal_gain,
+                             [&](const Matrix<float>& obs, const Matrix<float>& goal) {
+                               return agent_act(a, obs, goal);
+                             });
           if (!run.trace) {
             if (!planned) return evaluate(env, act, eval_config);
             PlannedPolicy planned_policy(*planner, act);

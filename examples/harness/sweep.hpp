@@ -269,12 +269,11 @@ SweepPlan plan_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, con
                                   cat("runs/", variant, "-s", seed));
         const std::string& policy = trained->second.first;
         const std::string& out = trained->second.second;
-        // The evaluations planned so far, by their settings and goal file; without the planner
-        // its settings do not count.
+        // The evaluations planned so far, by their key (which holds the policy's) and goal
+        // file; without the planner its settings do not count.
         auto eval_key = [&](RunConfig ec) {
           if (ec.eval.mode == "none") ec.eval.planner = {};
-          return cat(policy_key, "/",
-                     key_id(stage_keys(ec, spec.program, std::nullopt, std::nullopt, 0).eval), "/",
+          return cat(key_id(stage_keys(ec, spec.program, std::nullopt, std::nullopt, 0).eval), "/",
                      ec.eval.goals);
         };
         if (fresh) {

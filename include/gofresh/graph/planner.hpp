@@ -256,20 +256,16 @@ class GraphPlanner {
     if (config_.patience > 0 && ep.held >= config_.patience && ep.waypoint != g) {
       ++ep.stalls;
       ep.held = 0;
-      const bool back_off =
-          config_.on_stall == PlannerStall::kBackOff && ep.passed >= 0 && ep.stalls < 3;
-      if (config_.on_stall == PlannerStall::kGoal ||
-          (config_.on_stall == PlannerStall::kBackOff && !back_off)) {
-        ep.direct = true;
-        ep.waypoint = -1;
-        return ep.goal;
-      }
-      if (back_off) {
+      if (config_.on_stall == PlannerStall::kNextWaypoint) {
+        ep.waypoint = ahead(ep.waypoint);
+      } else if (config_.on_stall == PlannerStall::kBackOff && ep.passed >= 0 && ep.stalls < 3) {
         ep.waypoint = ep.passed;
         ep.passed = -1;
         ep.hold = true;
       } else {
-        ep.waypoint = ahead(ep.waypoint);
+        ep.direct = true;
+        ep.waypoint = -1;
+        return ep.goal;
       }
     }
     if (ep.waypoint == g) {
