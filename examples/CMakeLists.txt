@@ -46,10 +46,11 @@ if(GOFRESH_BUILD_TESTS)
     ${PROJECT_SOURCE_DIR}/tests/harness/run_config_test.cpp
     ${PROJECT_SOURCE_DIR}/tests/harness/presets_test.cpp
     ${PROJECT_SOURCE_DIR}/tests/harness/stage_cache_test.cpp
+    ${PROJECT_SOURCE_DIR}/tests/harness/files_test.cpp
     ${PROJECT_SOURCE_DIR}/tests/harness/sweep_test.cpp)
   target_link_libraries(harness_test PRIVATE gofresh_dev Catch2::Catch2WithMain
     nlohmann_json::nlohmann_json)
-  target_include_directories(harness_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(harness_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(harness_test PRIVATE
     GOFRESH_PRESETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
   add_test(NAME harness_test COMMAND harness_test --order lex --warn NoAssertions)
@@ -279,6 +280,13 @@ if(GOFRESH_BUILD_TESTS)
   add_test(NAME example_umaze_unfinished_checkpoint COMMAND sh
     ${PROJECT_SOURCE_DIR}/tests/support/unfinished_checkpoint.sh $<TARGET_FILE:umaze>
     ${_work}/unfinished)
+  # Two runs in one --out: the second never replaces the stages the first trains with.
+  add_test(NAME example_umaze_concurrent_stages COMMAND sh
+    ${PROJECT_SOURCE_DIR}/tests/support/concurrent_stages.sh $<TARGET_FILE:umaze>
+    ${_work}/concurrent_stages)
+  # A failed write (full disk) names the reason and leaves nothing partial.
+  add_test(NAME example_full_disk COMMAND sh ${PROJECT_SOURCE_DIR}/tests/support/full_disk.sh
+    $<TARGET_FILE:generate_dataset> $<TARGET_FILE:umaze> ${_work}/full_disk)
   # A dataset directory is written whole or not at all, never into another dataset.
   gofresh_expect_error(example_generate_dataset_not_empty "umaze: the directory is not empty"
     $<TARGET_FILE:generate_dataset> --env umaze --episodes 5 --length 20 --seed 7

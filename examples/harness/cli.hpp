@@ -6,10 +6,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <stdexcept>
 #include <string>
 
 #include <gofresh/core/config.hpp>
+#include <gofresh/core/memory.hpp>
 #include <gofresh/core/utf8.hpp>
 
 namespace gofresh::examples {
@@ -44,6 +46,13 @@ int run_main(const char* program, Body&& body) {
   } catch (const Preempted& e) {
     std::fprintf(stderr, "%s: %s\n", program, e.what());
     return kPreemptedExitCode;
+  } catch (const std::bad_alloc&) {
+    // A size the estimates before the large allocations did not foresee.
+    std::fprintf(stderr,
+                 "%s: error: out of memory (this process may use at most %s): ask for less "
+                 "(fewer or shorter episodes, goals, a smaller batch) or raise the limit\n",
+                 program, gigabytes(memory_limit_bytes()).c_str());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
     return 1;

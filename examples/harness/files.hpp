@@ -64,6 +64,18 @@ inline std::string differences_text(const nlohmann::json& a, const nlohmann::jso
   return which;
 }
 
+/// Creates a directory and its parents, if missing.
+/// @throws IoError naming the directory and the system's reason (a read-only or full disk, a
+/// file in the way), with `what_to_do` after it.
+inline void make_directories(const std::filesystem::path& dir,
+                             const std::string& what_to_do = "choose a writable --out") {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    throw IoError(
+        cat(dir.string(), ": cannot create the directory (", ec.message(), "); ", what_to_do));
+}
+
 /// An exclusive lock on a directory for the lifetime of the object (POSIX advisory lock on
 /// DIR/.lock), so two runs never write the same results at once.
 class DirectoryLock {

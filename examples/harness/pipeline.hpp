@@ -160,7 +160,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
                                 : o.eval_only ? method_dir / eval_only_file_name(c)
                                               : method_dir / "results.json";
   // An evaluation writes its result file alone; a training run its directories.
-  fs::create_directories(policy_stage ? method_dir : out);
+  make_directories(policy_stage ? method_dir : out);
   // One run at a time writes a directory of results; the RNet and graph files it shares with
   // runs of other methods are locked apart (StageLock).
   const DirectoryLock lock(policy_stage ? method_dir : out);
@@ -181,7 +181,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
       env.num_goals());
   // In a shared cache, runs of other stage keys write other files: only runs of the same memory
   // exclude each other.
-  if (!o.cache.empty()) fs::create_directories(o.cache);
+  if (!o.cache.empty()) make_directories(o.cache, "choose a writable --cache");
   if (!o.eval_only)
     ctx.lock.emplace(o.cache.empty() ? out : fs::path(o.cache), spec.program,
                      o.cache.empty() ? std::string() : "-" + key_id(keys.graph));

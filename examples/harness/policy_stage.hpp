@@ -226,7 +226,7 @@ nlohmann::json run_policy_stage(const std::string& program, const RunConfig& c,
   const json& key = run.key;
   const std::uint64_t seed = stage_seed(c.policy.trainer.seed, c.seed);
   const GraphPlanner<Model>* planner = memory && c.eval.mode != "none" ? &memory->planner : nullptr;
-  fs::create_directories(dir);
+  make_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   Rng init(seed ^ 0x5ac);
   GoalNetworkConfig net = settings.networks;

@@ -153,7 +153,10 @@ int run_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, const Prog
   const SweepSpec s = read_sweep(o.sweep_file);
   const SweepPlan plan = plan_sweep(spec, presets, s);
   const fs::path dir = o.sweep_out;
-  fs::create_directories(dir);
+  make_directories(dir);
+  // Held from planning to the end of the local launcher: a second launcher in `dir` is refused
+  // before it rewrites the plan or the state of the jobs the first one runs.
+  const DirectoryLock lock(dir);
   if (fs::exists(dir / "plan.json")) forget_changed_jobs(read_plan(dir / "plan.json"), plan, dir);
   write_json(dir / "plan.json", plan_json(plan));
   write_file_atomic(dir / "sweep.json", read_file(o.sweep_file));
@@ -166,7 +169,7 @@ int run_sweep(const EnvironmentSpec<E>& spec, const Presets& presets, const Prog
     const int workers = o.workers > 0
                             ? o.workers
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    const int left = run_local(plan, dir, workers, exe, spec.program);
+    const int left = run_local(plan, dir, workers, exe, spec.program, &lock);
     std::printf("%s", sweep_status(dir).first.c_str());
     return left == 0 ? 0 : 1;
   }

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -389,13 +390,17 @@ inline std::string last_log_line(const std::filesystem::path& dir, const std::st
 /// tried again, and the dependents of a job that fails now are not started. Each job's output
 /// goes to DIR/logs/<id>.log. Killed, it resumes where it stopped when run again (a policy
 /// from its checkpoint). Returns the number of jobs not done.
+/// `held` is the caller's lock on `dir` (one that planned the sweep there under it); without
+/// one, run_local takes it.
 /// @throws IoError when another launcher runs in `dir`.
 inline int run_local(const SweepPlan& plan, const std::filesystem::path& dir, int workers,
-                     const std::string& exe, const std::string& program) {
+                     const std::string& exe, const std::string& program,
+                     const DirectoryLock* held = nullptr) {
   namespace fs = std::filesystem;
-  fs::create_directories(dir / "state");
-  fs::create_directories(dir / "logs");
-  const DirectoryLock lock(dir);
+  make_directories(dir / "state");
+  make_directories(dir / "logs");
+  std::optional<DirectoryLock> lock;
+  if (held == nullptr) lock.emplace(dir);
   std::map<std::string, std::string> state;  // done, failed, blocked, running
 #if defined(__unix__) || defined(__APPLE__)
   for (const auto& job : plan.jobs) {
@@ -516,9 +521,9 @@ inline std::vector<std::filesystem::path> write_slurm_scripts(const SweepPlan& p
                                                               const SweepSpec::Slurm& slurm,
                                                               const std::string& program) {
   namespace fs = std::filesystem;
-  fs::create_directories(dir / "slurm");
-  fs::create_directories(dir / "logs");
-  fs::create_directories(dir / "state");
+  make_directories(dir / "slurm");
+  make_directories(dir / "logs");
+  make_directories(dir / "state");
   std::vector<fs::path> scripts;
   const std::string abs = fs::absolute(dir).lexically_normal().string();
   for (const auto& kind : sweep_kinds()) {

@@ -1,5 +1,15 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
+
 #include <gofresh/envs/umaze_goals.hpp>
 #include <gofresh/io/csv.hpp>
 
@@ -91,3 +101,44 @@ TEST_CASE("UMazeGoalEnv: start, goal observation, success and distance", "[envs]
   CHECK_THROWS(env.reset(rng, 2));
   CHECK_THROWS_WITH(UMazeGoalEnv({}), Catch::Contains("empty"));
 }
+
+#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
+// In a child process, so that the peak resident size is the reader's alone.
+TEST_CASE("read_umaze_goals holds at most twice the file's size", "[envs][umaze][memory]") {
+  const gofresh::test::TempDir dir;
+  std::string text = "x,y\n";
+  Rng rng(3);
+  while (text.size() < (std::size_t{16} << 20)) {
+    for (const auto& g : gofresh::envs::UMaze::make_eval_goals(1000, rng)) {
+      char row[64];
+      const int n = std::snprintf(row, sizeof row, "%.6f,%.6f\n", g.pose.x, g.pose.y);
+      text.append(row, static_cast<std::size_t>(n));
+    }
+  }
+  gofresh::write_file_atomic(dir / "goals.csv", text);
+  const double file_bytes = static_cast<double>(text.size());
+  std::string().swap(text);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    long pages = 0, resident = 0;
+    std::FILE* statm = std::fopen("/proc/self/statm", "r");
+    if (statm == nullptr || std::fscanf(statm, "%ld %ld", &pages, &resident) != 2) ::_exit(2);
+    std::fclose(statm);
+    const double before =
+        static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+    const auto goals = gofresh::envs::read_umaze_goals(dir / "goals.csv");
+    rusage usage{};
+    ::getrusage(RUSAGE_SELF, &usage);
+    const double grown = static_cast<double>(usage.ru_maxrss) * 1024.0 - before;
+    // The growth in tenths of the file's size.
+    ::_exit(goals.empty() ? 255 : std::min(254, static_cast<int>(10 * grown / file_bytes)));
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  REQUIRE(WIFEXITED(status));
+  INFO("grew by " << WEXITSTATUS(status) / 10.0 << " times the file's size");
+  CHECK(WEXITSTATUS(status) <= 20);
+}
+#endif

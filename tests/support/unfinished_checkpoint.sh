@@ -6,14 +6,8 @@
 set -u
 program=$1
 work=$2
-rm -rf "$work"
-"$program" --preset tiny --seed 3 --epochs 200 --out "$work" >/dev/null 2>&1 &
-pid=$!
-i=0
-while [ ! -f "$work/gofresh/checkpoint.bin" ] && [ $i -lt 600 ]; do
-  sleep 0.1
-  i=$((i + 1))
-done
+. "$(dirname "$0")/start_until_checkpoint.sh"
+start_until_checkpoint "$program" "$work" --seed 3
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 [ -f "$work/gofresh/checkpoint.bin" ] || { echo "no checkpoint was written"; exit 1; }

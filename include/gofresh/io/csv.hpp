@@ -21,6 +21,7 @@
 
 #include "gofresh/core/archive.hpp"
 #include "gofresh/core/config.hpp"
+#include "gofresh/core/memory.hpp"
 #include "gofresh/core/types.hpp"
 
 namespace gofresh::io {
@@ -120,6 +121,20 @@ class CsvReader : public detail::CsvHeader {
     Index rows = 0;
     while (csv.next()) ++rows;
     return rows;
+  }
+
+  /// An empty vector with room for the rows of a CSV file, counted first, so that it never grows
+  /// past them (a growing vector peaks at one and a half times its size).
+  /// @throws std::invalid_argument when they need more memory than the process may use;
+  /// IoError as count_rows().
+  template <class T>
+  [[nodiscard]] static std::vector<T> vector_for_rows(const std::filesystem::path& path) {
+    const Index rows = count_rows(path);
+    check_memory(static_cast<double>(rows) * sizeof(T),
+                 cat(path.string(), ": reading ", rows, " rows"));
+    std::vector<T> v;
+    v.reserve(static_cast<std::size_t>(rows));
+    return v;
   }
 
   /// Moves to the next row; false at the end of the source.

@@ -235,8 +235,7 @@ static_assert(GoalEnvironmentWithMetrics<PusherGoalEnv>);
   static constexpr std::array<const char*, 4> kColumns = {"hand_x", "hand_y", "puck_x", "puck_y"};
   std::array<Index, 4> cols{};
   for (std::size_t c = 0; c < 4; ++c) cols[c] = csv.column(kColumns[c]);
-  std::vector<PusherGoalEnv::Goal> goals;
-  goals.reserve(static_cast<std::size_t>(io::CsvReader::count_rows(path)));  // no growth peak
+  auto goals = io::CsvReader::vector_for_rows<PusherGoalEnv::Goal>(path);
   while (csv.next()) {
     PusherGoalEnv::Goal g{};
     for (std::size_t c = 0; c < 4; ++c) {

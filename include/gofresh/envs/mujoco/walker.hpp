@@ -328,8 +328,7 @@ static_assert(GoalEnvironment<WalkerGoalEnv>);
   std::array<Index, 9> cols{};
   for (std::size_t i = 0; i < 9; ++i) cols[i] = csv.column(kColumns[i]);
   const Index name = csv.find_column("name");
-  std::vector<WalkerGoal> goals;
-  goals.reserve(static_cast<std::size_t>(io::CsvReader::count_rows(path)));  // no growth peak
+  auto goals = io::CsvReader::vector_for_rows<WalkerGoal>(path);
   while (csv.next()) {
     const Index r = static_cast<Index>(goals.size());
     WalkerGoal g{name >= 0 ? std::string(csv.cell(name)) : cat("goal", r), {}};
