@@ -111,7 +111,8 @@ gofresh_add_test(envs_test
 if(GOFRESH_HAS_MUJOCO)
   gofresh_add_test(mujoco_test
     envs/pusher_test.cpp
-    envs/walker_test.cpp)
+    envs/walker_test.cpp
+    envs/point_maze_test.cpp)
   target_link_libraries(mujoco_test PRIVATE gofresh_mujoco)
 endif()
 
