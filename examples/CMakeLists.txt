@@ -103,6 +103,18 @@ if(GOFRESH_BUILD_TESTS)
     set_tests_properties(example_dataset_info_walker_ogbench PROPERTIES
       FIXTURES_REQUIRED walker_ogbench
       PASS_REGULAR_EXPRESSION "\"episodes\": 3.*\"sim_dim\": 18")
+    # OGBench's PointMaze data and their validation file, with qpos / qvel.
+    add_test(NAME example_generate_dataset_pointmaze
+      COMMAND generate_dataset --env pointmaze --maze teleport --dataset navigate --episodes 20
+        --length 100 --format ogbench --out ${_work}/pointmaze/pointmaze-teleport-navigate-v0.npz)
+    set_tests_properties(example_generate_dataset_pointmaze PROPERTIES
+      FIXTURES_SETUP pointmaze_ogbench FIXTURES_REQUIRED datasets_clean
+      PASS_REGULAR_EXPRESSION "wrote 2 validation episodes.*20 episodes, 2000 transitions")
+    add_test(NAME example_dataset_info_pointmaze
+      COMMAND dataset_info ${_work}/pointmaze/pointmaze-teleport-navigate-v0-val.npz)
+    set_tests_properties(example_dataset_info_pointmaze PROPERTIES
+      FIXTURES_REQUIRED pointmaze_ogbench
+      PASS_REGULAR_EXPRESSION "\"episodes\": 2,.*\"obs_dim\": 2.*\"sim_dim\": 4")
     # The MuJoCo pipelines on their tiny presets; each prints its own summary line.
     set(_walker_output "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
     set(_pusher_output "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")

@@ -7,6 +7,12 @@
 //   generate_dataset --env pusher --episodes 10000 --length 200 --out data/pusher  (MuJoCo)
 //   generate_dataset --env walker --episodes 1000 --length 1000 --out data/walker  (MuJoCo)
 //   generate_dataset --env umaze --episodes 1000 --format ogbench --out data/umaze.npz
+//   generate_dataset --env pointmaze --maze large --dataset stitch --format ogbench
+//     --out data/pointmaze-large-stitch-v0.npz                             (one line; MuJoCo)
+//
+// PointMaze data follow OGBench's generator (navigate, stitch, or random actions), with
+// OGBench's sizes by default; --format ogbench also writes NAME-val.npz with a tenth as many
+// episodes, as OGBench ships them.
 //
 // For the walker it also reports, for each RoboYoga goal, how many states of the data are
 // within the success threshold of it.
@@ -14,6 +20,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/point_umaze.hpp>
 #include <gofresh/io/dataset_files.hpp>
@@ -21,11 +28,37 @@
 #include <vector>
 
 #if defined(GOFRESH_HAS_MUJOCO)
+#include <gofresh/envs/mujoco/point_maze.hpp>
 #include <gofresh/envs/mujoco/pusher.hpp>
 #include <gofresh/envs/mujoco/walker.hpp>
 #endif
 
 #include "harness/cli.hpp"
+#include "harness/files.hpp"
+
+namespace {
+
+// Episodes [first, first + count) of `data`.
+gofresh::EpisodeDataset episodes_of(const gofresh::EpisodeDataset& data, gofresh::Index first,
+                                    gofresh::Index count) {
+  const gofresh::Index s0 = data.episode_state_begin(first);
+  const gofresh::Index s1 = first + count < data.num_episodes()
+                                ? data.episode_state_begin(first + count)
+                                : data.num_states();
+  std::vector<gofresh::Index> begins;
+  for (gofresh::Index e = first; e < first + count; ++e)
+    begins.push_back(data.episode_state_begin(e) - s0);
+  begins.push_back(s1 - s0);
+  // Transition t of state s is s minus the episodes before it.
+  const gofresh::Index t0 = s0 - first, t1 = s1 - (first + count);
+  return gofresh::EpisodeDataset::from_arrays(
+      data.observations().middleCols(s0, s1 - s0), data.actions().middleCols(t0, t1 - t0),
+      data.has_sim_states() ? gofresh::Matrix<float>(data.sim_states().middleCols(s0, s1 - s0))
+                            : gofresh::Matrix<float>(),
+      std::move(begins));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   return gofresh::examples::run_main("generate_dataset", [&] {
@@ -39,12 +72,23 @@ int main(int argc, char** argv) {
     std::string format = "episodes";
 #if defined(GOFRESH_HAS_MUJOCO)
     app.add_option("--env", env, "environment")
-        ->check(CLI::IsMember({"umaze", "pusher", "walker"}));
+        ->check(CLI::IsMember({"umaze", "pusher", "walker", "pointmaze"}));
+    std::string maze = "medium", kind = "navigate";
+    app.add_option("--maze", maze, "pointmaze: medium, large, giant or teleport")
+        ->check(CLI::IsMember({"medium", "large", "giant", "teleport"}));
+    app.add_option("--dataset", kind, "pointmaze: navigate, stitch or random")
+        ->check(CLI::IsMember({"navigate", "stitch", "random"}));
+    double noise = 0.5;
+    app.add_option("--noise", noise, "pointmaze: the expert's action noise (std)")
+        ->check(CLI::NonNegativeNumber);
 #else
     app.add_option("--env", env, "environment (pusher needs MuJoCo)")
         ->check(CLI::IsMember({"umaze"}));
 #endif
-    app.add_option("--episodes", config.episodes, "number of episodes")->check(CLI::PositiveNumber);
+    std::optional<gofresh::Index> episodes;
+    app.add_option("--episodes", episodes,
+                   "number of episodes (umaze, pusher, walker: 10000; pointmaze: OGBench's)")
+        ->check(CLI::PositiveNumber);
     app.add_option("--length", length, "transitions per episode (umaze 1000, pusher 200)")
         ->check(CLI::PositiveNumber);
     app.add_option("--seed", config.seed, "random seed");
@@ -65,6 +109,7 @@ int main(int argc, char** argv) {
       return app.exit(e);
     }
     if (out.empty()) throw std::invalid_argument("--out: the output path is empty");
+    if (episodes) config.episodes = *episodes;
     gofresh::set_num_threads(threads);
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] {
@@ -84,6 +129,27 @@ int main(int argc, char** argv) {
       data = gofresh::mujoco::generate_walker_dataset(
           {.episodes = config.episodes, .length = length.value_or(1000), .seed = config.seed},
           progress);
+    // OGBench's sizes: navigate 1,000 episodes of 1,001 states (giant 500 of 2,001), stitch
+    // 5,000 of 201; the validation episodes follow the training ones.
+    gofresh::Index validation = 0;
+    if (env == "pointmaze") {
+      const auto type = gofresh::mujoco::parse_point_maze(maze);
+      const auto data_kind = gofresh::mujoco::parse_point_maze_data(kind);
+      const bool giant = type == gofresh::mujoco::PointMazeType::kGiant;
+      const bool stitch = data_kind == gofresh::mujoco::PointMazeData::kStitch;
+      const gofresh::Index train = episodes.value_or(stitch ? 5000 : giant ? 500 : 1000);
+      validation = format == "ogbench" ? train / 10 : 0;
+      data =
+          gofresh::mujoco::generate_point_maze_dataset({.maze = type,
+                                                        .kind = data_kind,
+                                                        .episodes = train + validation,
+                                                        .length = length.value_or(stitch  ? 200
+                                                                                  : giant ? 2000
+                                                                                          : 1000),
+                                                        .noise = noise,
+                                                        .seed = config.seed},
+                                                       progress);
+    }
 #endif
     if (env == "umaze") {
       config.length = length.value_or(1000);
@@ -99,9 +165,26 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\ngenerate_dataset: writing %s\n", out.c_str());
     if (format == "ogbench") {
-      // The walker's simulator states are qpos (9) then qvel (9), as OGBench stores them.
-      const gofresh::Index qpos_dim = env == "walker" && data.has_sim_states() ? 9 : 0;
-      gofresh::io::save_ogbench(data, out, {.compress = compress, .qpos_dim = qpos_dim});
+      // Simulator states are qpos then qvel, as OGBench stores them: 9 + 9 for the walker,
+      // 2 + 2 for the point mass.
+      const gofresh::Index qpos_dim = !data.has_sim_states() ? 0
+                                      : env == "walker"      ? 9
+                                      : env == "pointmaze"   ? 2
+                                                             : 0;
+      const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+      if (!parent.empty()) gofresh::examples::make_directories(parent);
+      const gofresh::Index train = data.num_episodes() - validation;
+      gofresh::io::save_ogbench(validation > 0 ? episodes_of(data, 0, train) : data, out,
+                                {.compress = compress, .qpos_dim = qpos_dim});
+      if (validation > 0) {
+        std::filesystem::path val = out;
+        val.replace_filename(val.stem().string() + "-val" + val.extension().string());
+        gofresh::io::save_ogbench(episodes_of(data, train, validation), val,
+                                  {.compress = compress, .qpos_dim = qpos_dim});
+        std::fprintf(stderr, "generate_dataset: wrote %lld validation episodes to %s\n",
+                     static_cast<long long>(validation), val.c_str());
+        data = episodes_of(data, 0, train);
+      }
     } else {
       gofresh::io::save_episode_directory(data, out, compress);
     }

@@ -4,7 +4,11 @@
 #include <set>
 #include <utility>
 
+#include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/mujoco/point_maze.hpp>
+#include <gofresh/io/dataset_files.hpp>
+
+#include "support/temp_dir.hpp"
 
 using gofresh::Rng;
 using gofresh::mujoco::MazeCell;
@@ -189,4 +193,67 @@ TEST_CASE("PointMaze: the noiseless expert reaches every task's goal", "[envs][p
       CHECK(t <= 25 * env.layout().hops(task.init, task.goal));
     }
   }
+}
+
+TEST_CASE("generate_point_maze_dataset: OGBench's navigate, stitch and random data",
+          "[envs][pointmaze]") {
+  using gofresh::mujoco::PointMazeData;
+  const PointMazeLayout medium(PointMazeType::kMedium);
+  gofresh::mujoco::PointMazeDatasetConfig config{.maze = PointMazeType::kMedium,
+                                                 .kind = PointMazeData::kNavigate,
+                                                 .episodes = 6,
+                                                 .length = 300,
+                                                 .noise = 0.5,
+                                                 .seed = 4};
+  const auto data = gofresh::mujoco::generate_point_maze_dataset(config);
+  REQUIRE(data.num_episodes() == 6);
+  REQUIRE(data.num_transitions() == 6 * 300);
+  REQUIRE(data.sim_dim() == 4);
+  CHECK(data.actions().cwiseAbs().maxCoeff() <= 1.f);
+  for (gofresh::Index s = 0; s < data.num_states(); ++s) {
+    const auto o = data.observations().col(s);
+    CHECK_FALSE(medium.wall(PointMazeLayout::cell_of(o(0), o(1))));
+    // Without teleports the simulator's qpos is the observation.
+    CHECK(data.sim_state(s).head(2) == o);
+  }
+  // Same seed, same data, on any number of threads.
+  gofresh::set_num_threads(1);
+  const auto again = gofresh::mujoco::generate_point_maze_dataset(config);
+  gofresh::set_num_threads(2);
+  CHECK(again.observations() == data.observations());
+  CHECK(again.actions() == data.actions());
+
+  // Noiseless stitch data end 4 cells from where they start.
+  config.kind = PointMazeData::kStitch;
+  config.noise = 0;
+  config.length = 200;
+  const auto stitch = gofresh::mujoco::generate_point_maze_dataset(config);
+  for (gofresh::Index e = 0; e < stitch.num_episodes(); ++e) {
+    const auto obs = stitch.episode_observations(e);
+    const MazeCell first = PointMazeLayout::cell_of(obs(0, 0), obs(1, 0));
+    const MazeCell last = PointMazeLayout::cell_of(obs(0, obs.cols() - 1), obs(1, obs.cols() - 1));
+    CHECK(medium.hops(first, last) == 4);
+  }
+  // Random actions spread over [-1, 1].
+  config.kind = PointMazeData::kRandom;
+  const auto random = gofresh::mujoco::generate_point_maze_dataset(config);
+  CHECK(random.actions().minCoeff() < -0.9f);
+  CHECK(random.actions().maxCoeff() > 0.9f);
+  CHECK_THROWS_WITH(gofresh::mujoco::parse_point_maze_data("explore"),
+                    Catch::Contains("'explore'"));
+}
+
+TEST_CASE("PointMaze data round-trip through OGBench's layout", "[envs][pointmaze][io]") {
+  const gofresh::test::TempDir dir;
+  const auto data = gofresh::mujoco::generate_point_maze_dataset(
+      {.maze = PointMazeType::kTeleport, .episodes = 3, .length = 50, .seed = 1});
+  gofresh::io::save_ogbench(data, dir / "pointmaze-teleport-navigate-v0.npz", {.qpos_dim = 2});
+  const auto npz = gofresh::io::read_npz(dir / "pointmaze-teleport-navigate-v0.npz");
+  CHECK(npz.at("qpos", {3 * 51, 2}).shape[1] == 2);
+  CHECK(npz.at("qvel", {3 * 51, 2}).shape[1] == 2);
+  const auto back = gofresh::io::load_ogbench(dir / "pointmaze-teleport-navigate-v0.npz");
+  CHECK(back.num_episodes() == 3);
+  CHECK(back.observations() == data.observations());
+  CHECK(back.actions() == data.actions());
+  CHECK(back.sim_states() == data.sim_states());
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -19,6 +20,7 @@
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/random.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/data/collect.hpp"
 #include "gofresh/envs/mujoco/handles.hpp"
 #include "gofresh/rl/concepts.hpp"
 
@@ -414,7 +416,7 @@ class PointMazeGoalEnv {
   [[nodiscard]] static constexpr Index act_dim() noexcept { return PointMaze::kActDim; }
   [[nodiscard]] const PointMaze& maze() const noexcept { return env_; }
 
-  /// Starts episode `goal`: its task, then the goal's noise, the start's noise and the
+  /// Starts episode `goal`: its task, then the start's noise, the goal's noise and the
   /// reset's velocity noise (as OGBench's reset_model, N(0, 0.1) per axis) from `rng`, which
   /// also draws teleport exits during the episode.
   /// @throws std::out_of_range for a goal index outside [0, num_goals()).
@@ -424,8 +426,8 @@ class PointMazeGoalEnv {
           cat("PointMazeGoalEnv::reset: goal ", goal, " outside [0, ", num_goals(), ")"));
     task_ = goal / episodes_per_task_;
     const PointMazeTask& t = env_.layout().tasks()[static_cast<std::size_t>(task_)];
-    goal_ = noisy_xy(t.goal, rng);
     const auto start = noisy_xy(t.init, rng);
+    goal_ = noisy_xy(t.goal, rng);
     env_.set_velocity(0.1 * normal<double>(rng), 0.1 * normal<double>(rng));
     env_.set_xy(start[0], start[1]);
     obs_ = env_.observation<float>();
@@ -470,5 +472,116 @@ class PointMazeGoalEnv {
 };
 
 static_assert(GoalEnvironmentWithMetrics<PointMazeGoalEnv>);
+
+/// The kinds of PointMaze data (OGBench's `dataset_type`, and one of random actions).
+enum class PointMazeData {
+  kNavigate,  ///< the noisy expert toward goal cells drawn anew on arrival
+  kStitch,    ///< the noisy expert toward one goal 4 cells away
+  kRandom,    ///< uniformly random actions from random starts
+};
+
+/// The data kind of a name ("navigate", "stitch", "random").
+/// @throws std::invalid_argument naming the value and the choices.
+[[nodiscard]] inline PointMazeData parse_point_maze_data(std::string_view name) {
+  if (name == "navigate") return PointMazeData::kNavigate;
+  if (name == "stitch") return PointMazeData::kStitch;
+  if (name == "random") return PointMazeData::kRandom;
+  throw std::invalid_argument(
+      cat("'", name, "' is not a PointMaze dataset (navigate, stitch or random)"));
+}
+
+/// Settings of a PointMaze dataset; the defaults are OGBench's navigate data of the medium maze
+/// (data_gen_scripts/commands.sh): 1,000 episodes of 1,001 states, action noise 0.5. OGBench's
+/// giant navigate has 500 episodes of 2,001 states, and every stitch dataset 5,000 of 201.
+struct PointMazeDatasetConfig {
+  PointMazeType maze = PointMazeType::kMedium;
+  PointMazeData kind = PointMazeData::kNavigate;
+  Index episodes = 1000;
+  Index length = 1000;  ///< transitions per episode (OGBench's max_episode_steps - 1)
+  double noise = 0.5;   ///< standard deviation of the expert's Gaussian action noise
+  std::uint64_t seed = 0;
+};
+
+/// Collects PointMaze episodes as OGBench's generate_locomaze.py does for the point mass:
+/// starts drawn from every free cell with the start noise; navigate aims at a vertex cell (not a
+/// straight hallway) and draws the next on arrival, stitch at a cell 4 hops away (the start cell
+/// if there is none), and random draws each action uniformly in [-1, 1]^2. The expert's action
+/// is the unit direction to the centre of the next cell toward the goal cell, plus N(0, noise)
+/// per axis, clipped to [-1, 1]. Observations are positions (after a teleport, the position
+/// before it, as OGBench records them); simulator states are qpos (2) then qvel (2) before each
+/// step. Episode e uses stream split(e) of Rng(seed), so the data do not depend on the thread
+/// count.
+/// @throws std::invalid_argument for non-positive sizes or a negative noise.
+[[nodiscard]] inline EpisodeDataset generate_point_maze_dataset(
+    const PointMazeDatasetConfig& config, const std::function<void(Index, Index)>& progress = {}) {
+  GOFRESH_EXPECTS(config.episodes >= 1,
+                  cat("PointMazeDatasetConfig: episodes must be >= 1, got ", config.episodes));
+  GOFRESH_EXPECTS(config.length >= 1,
+                  cat("PointMazeDatasetConfig: length must be >= 1, got ", config.length));
+  GOFRESH_EXPECTS(config.noise >= 0 && std::isfinite(config.noise),
+                  cat("PointMazeDatasetConfig: noise must be finite and >= 0, got ", config.noise));
+  const PointMazeLayout layout(config.maze);
+  const std::vector<MazeCell> cells = layout.free_cells();
+  const std::vector<MazeCell> vertices = layout.vertex_cells();
+  auto pick = [](const std::vector<MazeCell>& from, Rng& rng) {
+    return from[uniform_index(rng, from.size())];
+  };
+  return collect_episodes(
+      {PointMaze::kObsDim, PointMaze::kActDim, 4}, config.episodes, config.length, config.seed,
+      [&](Rng& rng, Matrix<float>& o, Matrix<float>& a, Matrix<float>& sim) {
+        PointMaze env(config.maze);
+        const MazeCell start = pick(cells, rng);
+        MazeCell goal_cell = start;
+        if (config.kind == PointMazeData::kNavigate) goal_cell = pick(vertices, rng);
+        if (config.kind == PointMazeData::kStitch) {
+          const std::vector<int> hops = layout.hops_from(start);
+          std::vector<MazeCell> near;
+          for (const MazeCell c : cells)
+            if (hops[static_cast<std::size_t>(c.i * layout.cols() + c.j)] == 4) near.push_back(c);
+          if (!near.empty()) goal_cell = pick(near, rng);
+        }
+        // The start's noise, then the goal's, in the order of OGBench's reset.
+        const auto init = noisy_xy(start, rng);
+        auto goal = noisy_xy(goal_cell, rng);
+        env.set_velocity(0.1 * normal<double>(rng), 0.1 * normal<double>(rng));
+        env.set_xy(init[0], init[1]);
+        auto record_sim = [&](Index t) {
+          const auto p = env.xy(), v = env.velocity();
+          sim(0, t) = static_cast<float>(p[0]);
+          sim(1, t) = static_cast<float>(p[1]);
+          sim(2, t) = static_cast<float>(v[0]);
+          sim(3, t) = static_cast<float>(v[1]);
+        };
+        o.col(0) = env.observation<float>();
+        for (Index t = 0; t < config.length; ++t) {
+          record_sim(t);
+          Vector<float> act(2);
+          if (config.kind == PointMazeData::kRandom) {
+            act << uniform<float>(rng, -1.f, 1.f), uniform<float>(rng, -1.f, 1.f);
+          } else {
+            const auto [x, y] = env.xy();
+            const MazeCell next = layout.next_cell(PointMazeLayout::cell_of(x, y),
+                                                   PointMazeLayout::cell_of(goal[0], goal[1]));
+            const auto [nx, ny] = PointMazeLayout::xy(next);
+            const double norm = std::hypot(nx - x, ny - y) + 1e-6;
+            for (Index k = 0; k < 2; ++k) {
+              const double dir = (k == 0 ? nx - x : ny - y) / norm;
+              act(k) = static_cast<float>(
+                  std::clamp(dir + config.noise * normal<double>(rng), -1.0, 1.0));
+            }
+          }
+          a.col(t) = act;
+          const auto [ax, ay] = env.step(act, rng).arrived;
+          o(0, t + 1) = static_cast<float>(ax);
+          o(1, t + 1) = static_cast<float>(ay);
+          // A navigate goal reached (after the step, before a teleport) is replaced.
+          if (config.kind == PointMazeData::kNavigate &&
+              std::hypot(ax - goal[0], ay - goal[1]) <= PointMazeGoalEnv::kSuccessThreshold)
+            goal = noisy_xy(pick(vertices, rng), rng);
+        }
+        record_sim(config.length);
+      },
+      progress);
+}
 
 }  // namespace gofresh::mujoco
