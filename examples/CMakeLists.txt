@@ -29,6 +29,9 @@ if(GOFRESH_HAS_MUJOCO)
   gofresh_add_example(walker walker.cpp)
   target_link_libraries(walker PRIVATE gofresh_mujoco)
   gofresh_embed_presets(walker kWalkerPresets)
+  gofresh_add_example(pointmaze pointmaze.cpp)
+  target_link_libraries(pointmaze PRIVATE gofresh_mujoco)
+  gofresh_embed_presets(pointmaze kPointMazePresets)
 endif()
 gofresh_add_example(dataset_info dataset_info.cpp)
 gofresh_add_example(umaze umaze.cpp)
@@ -118,7 +121,8 @@ if(GOFRESH_BUILD_TESTS)
     # The MuJoCo pipelines on their tiny presets; each prints its own summary line.
     set(_walker_output "final success [01]\\.[0-9]+  distance [0-9.]+  \\([0-9]+ episodes\\)")
     set(_pusher_output "puck distance 0\\.[0-9]+  average 0\\.[0-9]+")
-    foreach(program walker pusher)
+    set(_pointmaze_output "task 5  success [01]\\.[0-9]+  final distance [0-9.]+  \\(2 episodes\\)")
+    foreach(program walker pusher pointmaze)
       foreach(method gofresh her)
         add_test(NAME example_${program}_tiny_${method} COMMAND ${program} --preset tiny --seed 1
           --method ${method} --out ${_work}/${program}_pipeline)
@@ -126,6 +130,16 @@ if(GOFRESH_BUILD_TESTS)
           RESOURCE_LOCK ${program}_pipeline PASS_REGULAR_EXPRESSION "${_${program}_output}")
       endforeach()
     endforeach()
+    # The large maze on random data; OGBench's own layout read with --data in the teleport maze.
+    add_test(NAME example_pointmaze_tiny_large_random COMMAND pointmaze --preset tiny
+      --set data.layout=large --set data.collection=random --out ${_work}/pointmaze_large)
+    set_tests_properties(example_pointmaze_tiny_large_random PROPERTIES
+      PASS_REGULAR_EXPRESSION "${_pointmaze_output}")
+    add_test(NAME example_pointmaze_tiny_ogbench_file COMMAND pointmaze --preset tiny
+      --set data.layout=teleport --data ${_work}/pointmaze/pointmaze-teleport-navigate-v0.npz
+      --out ${_work}/pointmaze_file)
+    set_tests_properties(example_pointmaze_tiny_ogbench_file PROPERTIES
+      FIXTURES_REQUIRED pointmaze_ogbench PASS_REGULAR_EXPRESSION "${_pointmaze_output}")
   endif()
   add_test(NAME example_dataset_info COMMAND dataset_info ${_work}/umaze)
   set_tests_properties(example_dataset_info PROPERTIES FIXTURES_REQUIRED umaze_data
@@ -351,6 +365,12 @@ if(GOFRESH_BUILD_TESTS)
   set_tests_properties(example_umaze_tiny_other_settings PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline)
   if(GOFRESH_HAS_MUJOCO)
+    # A layout the program does not have, and one for a program without layouts.
+    gofresh_expect_error(example_pointmaze_bad_layout
+      "data.layout='huge': pointmaze has medium, large, giant, teleport"
+      $<TARGET_FILE:pointmaze> --preset tiny --set data.layout=huge --out ${_work}/pointmaze_bad)
+    gofresh_expect_error(example_umaze_no_layout "data.layout='large': umaze has no such setting"
+      $<TARGET_FILE:umaze> --preset tiny --set data.layout=large --out ${_work}/umaze_layout)
     # The walker's pose needs simulator states: an OGBench file without qpos / qvel.
     add_test(NAME example_generate_dataset_walker_no_sim
       COMMAND generate_dataset --env walker --episodes 3 --length 20 --format ogbench

@@ -7,6 +7,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include <gofresh/data/episode_dataset.hpp>
 #include <gofresh/graph/planner.hpp>
@@ -31,6 +32,9 @@ struct EnvironmentSpec {
   RunConfig defaults;
   /// The presets (the JSON of examples/presets/<program>.json, built into the program).
   std::string presets;
+  /// The values data.layout and data.collection may take (empty lists: they must be empty).
+  std::vector<std::string> layouts = {};
+  std::vector<std::string> collections = {};
   /// Generates a dataset (data.episodes x data.length) from the seed.
   std::function<EpisodeDataset(const DataConfig&, std::uint64_t seed)> generate;
   /// The evaluation environment on the goals of eval.goals (empty: the environment's own).
@@ -54,6 +58,9 @@ struct EnvironmentSpec {
       pictures;
   /// Optional: extra lines to print after the table (from results.json).
   std::function<void(const nlohmann::json&)> report;
+  /// Optional: fits a copy of this spec to one run's config before the run, for environments
+  /// whose oracle, graph quality or pictures depend on a setting (pointmaze: data.layout).
+  std::function<void(EnvironmentSpec&, const RunConfig&)> bind_config = {};
 };
 
 }  // namespace gofresh::examples

@@ -2,12 +2,14 @@
 // SAC and evaluation, each stage cached in the output directory (stages.hpp, policy_stage.hpp).
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include <gofresh/core/clock.hpp>
 #include <gofresh/core/file.hpp>
@@ -131,6 +133,23 @@ int write_results(const EnvironmentSpec<E>& spec, const fs::path& path, const js
   return 0;
 }
 
+/// Checks data.layout and data.collection against the environment's choices.
+/// @throws std::invalid_argument naming the setting, the value and the choices.
+template <GoalEnvironment E>
+void check_data_choices(const EnvironmentSpec<E>& spec, const RunConfig& c) {
+  for (const auto& [name, value, allowed] :
+       {std::tuple{"data.layout", &c.data.layout, &spec.layouts},
+        std::tuple{"data.collection", &c.data.collection, &spec.collections}}) {
+    if (allowed->empty() && value->empty()) continue;
+    if (std::find(allowed->begin(), allowed->end(), *value) != allowed->end()) continue;
+    std::string choices;
+    for (const auto& a : *allowed) choices += (choices.empty() ? "" : ", ") + a;
+    throw std::invalid_argument(
+        allowed->empty() ? cat(name, "='", *value, "': ", spec.program, " has no such setting")
+                         : cat(name, "='", *value, "': ", spec.program, " has ", choices));
+  }
+}
+
 /// The whole pipeline of `c` in `spec`'s environment (stages it can reuse are reloaded).
 /// @throws std::invalid_argument for contradictory options, IoError for files at fault.
 template <GoalEnvironment E>
@@ -146,6 +165,7 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
                                      {"data.dir", c.data.dir},
                                      {"eval.goals", c.eval.goals}})
     check_utf8(option, path);
+  check_data_choices(spec, c);
   set_num_threads(o.threads);
   const Method method = parse_method(c.policy.method);
   const E env = spec.make_env(c);

@@ -34,11 +34,15 @@
 namespace gofresh::examples {
 
 /// The dataset: loaded from `dir`, or generated (`episodes` x `length` steps) from the run's
-/// seed.
+/// seed. Environments with several layouts or ways to collect data name them in `layout` and
+/// `collection` (pointmaze: the maze, and navigate, stitch or random); the others leave them
+/// empty.
 struct DataConfig {
   std::string dir;  ///< a dataset file or directory; empty: generate
   Index episodes = 10000;
   Index length = 1000;
+  std::string layout;      ///< the environment's layout, where it has several
+  std::string collection;  ///< how the data are generated, where there are several ways
 };
 
 /// The reachability network: its architecture, the pairs it learns from and its training.
@@ -93,6 +97,8 @@ void for_each_field(const DataConfig& c, F&& f) {
   f("dir", c.dir);
   f("episodes", c.episodes);
   f("length", c.length);
+  f("layout", c.layout);
+  f("collection", c.collection);
 }
 template <class F>
 void for_each_field(const RNetStageConfig& c, F&& f) {

@@ -7,6 +7,7 @@
 #include <gofresh/core/parallel.hpp>
 #include <gofresh/envs/mujoco/point_maze.hpp>
 #include <gofresh/io/dataset_files.hpp>
+#include <gofresh/rl/evaluation.hpp>
 
 #include "support/temp_dir.hpp"
 
@@ -142,7 +143,7 @@ TEST_CASE("PointMaze: the teleport moves the point to an exit after the step",
   // The environment returns the observation of before the teleport, as OGBench does.
   PointMazeGoalEnv goal_env(PointMazeType::kTeleport, 1);
   goal_env.reset(rng, 0);
-  CHECK(goal_env.goal_group() == "task1");
+  CHECK(goal_env.goal_group() == "1");
 }
 
 TEST_CASE("PointMazeGoalEnv: OGBench's tasks and noise", "[envs][pointmaze]") {
@@ -153,8 +154,8 @@ TEST_CASE("PointMazeGoalEnv: OGBench's tasks and noise", "[envs][pointmaze]") {
   const PointMazeLayout& layout = env.maze().layout();
   for (gofresh::Index g = 0; g < env.num_goals(); g += 7) {
     env.reset(rng, g);
-    const auto& task = layout.tasks()[static_cast<std::size_t>(g / 50)];
-    CHECK(env.goal_group() == gofresh::cat("task", g / 50 + 1));
+    const auto& task = layout.tasks()[static_cast<std::size_t>(g % 5)];
+    CHECK(env.goal_group() == gofresh::cat(g % 5 + 1));
     const auto [gx, gy] = PointMazeLayout::xy(task.goal);
     CHECK(std::abs(env.goal_xy()[0] - gx) <= 1.0);
     CHECK(std::abs(env.goal_xy()[1] - gy) <= 1.0);
@@ -164,6 +165,7 @@ TEST_CASE("PointMazeGoalEnv: OGBench's tasks and noise", "[envs][pointmaze]") {
     CHECK_FALSE(env.success());
   }
   CHECK_THROWS_AS(env.reset(rng, 250), std::out_of_range);
+  static_assert(gofresh::GoalsInOrder<PointMazeGoalEnv>);
   // Same generator state, same episode.
   Rng a(9), b(9);
   PointMazeGoalEnv e1(PointMazeType::kMedium), e2(PointMazeType::kMedium);

@@ -196,6 +196,26 @@ TEST_CASE("evaluate: same results on any thread count; groups add up", "[rl][eva
                     Catch::Contains("2 x 4 actions"));
 }
 
+namespace {
+// LineWorld whose evaluation takes the goals in order.
+struct OrderedLineWorld : gofresh::test::LineWorld {
+  static constexpr bool kGoalsInOrder = true;
+};
+}  // namespace
+
+TEST_CASE("evaluate: an environment with GoalsInOrder gets goal k mod num_goals",
+          "[rl][evaluation]") {
+  static_assert(gofresh::GoalsInOrder<OrderedLineWorld>);
+  static_assert(!gofresh::GoalsInOrder<gofresh::test::LineWorld>);
+  const OrderedLineWorld world;
+  auto idle = [](const Matrix<float>& obs, const Matrix<float>&) {
+    return Matrix<float>(Matrix<float>::Zero(1, obs.cols()));
+  };
+  const auto r = gofresh::evaluate(world, idle, {.episodes = 3 * world.num_goals() + 1});
+  for (std::size_t k = 0; k < r.episodes.size(); ++k)
+    CHECK(r.episodes[k].goal == static_cast<gofresh::Index>(k) % world.num_goals());
+}
+
 TEST_CASE("OfflineTrainer: SAC learns the 1-D toy offline from random data and oracle rewards",
           "[rl][sac][learning]") {
   const auto data = gofresh::test::line_dataset(200, 100, 10);

@@ -21,7 +21,7 @@ namespace gofresh {
 
 /// Evaluation settings; defaults are the reference's protocol.
 struct EvaluationConfig {
-  Index episodes = 500;    ///< each toward a goal drawn uniformly from the environment's set
+  Index episodes = 500;    ///< each toward a goal of the environment's set (GoalsInOrder)
   std::uint64_t seed = 0;  ///< goals and start noise; the same seed gives the same episodes
   Index max_steps = 0;     ///< policy steps per episode; 0 uses the environment's max_steps()
 };
@@ -33,6 +33,14 @@ void for_each_field(const EvaluationConfig& c, F&& f) {
   f("seed", c.seed);
   f("max_steps", c.max_steps);
 }
+
+/// An environment whose evaluation takes its goals in order, episode k toward goal
+/// k mod num_goals(), as benchmarks that evaluate each task equally often do (OGBench). Others
+/// draw each episode's goal uniformly.
+template <class E>
+concept GoalsInOrder = requires {
+  requires E::kGoalsInOrder;
+};
 
 /// Outcome of one episode.
 struct EpisodeOutcome {
@@ -125,7 +133,11 @@ template <GoalEnvironment E, class Policy>
   parallel_for_chunks(n, kChunk, [&](Index, Index b, Index e) {
     for (Index k = b; k < e; ++k) {
       Rng rng = base.split(static_cast<std::uint64_t>(k));
-      const Index goal = uniform_int(rng, 0, prototype.num_goals() - 1);
+      Index goal = 0;
+      if constexpr (GoalsInOrder<E>)
+        goal = k % prototype.num_goals();
+      else
+        goal = uniform_int(rng, 0, prototype.num_goals() - 1);
       auto& env = envs[static_cast<std::size_t>(k)];
       env.reset(rng, goal);
       out[static_cast<std::size_t>(k)].goal = goal;

@@ -383,8 +383,9 @@ class PointMaze {
   return {x + dx, y + dy};
 }
 
-/// PointMaze as OGBench evaluates it: goal index g is task g / episodes_per_task (5 tasks, 50
-/// episodes each by default); each episode starts near the task's start cell and aims at a
+/// PointMaze as OGBench evaluates it: goal index g is task g mod 5 (5 tasks, 50 episodes each
+/// by default, taken in order by evaluate(), so any number of episodes spreads evenly over the
+/// tasks); each episode starts near the task's start cell and aims at a
 /// point near its goal cell (both with the noise of noisy_xy), lasts up to 1,000 steps and
 /// succeeds when the point ends a step within 1.0 of the goal (OGBench ends the episode there;
 /// its success is this environment's anytime success). The goal observation is the goal
@@ -396,6 +397,7 @@ class PointMazeGoalEnv {
   static constexpr Index kMaxSteps = 1000;
   static constexpr double kSuccessThreshold = 1.0;
   static constexpr Index kEpisodesPerTask = 50;
+  static constexpr bool kGoalsInOrder = true;  ///< each task equally often (GoalsInOrder)
 
   /// @throws std::invalid_argument for non-positive episode counts or step limits.
   explicit PointMazeGoalEnv(PointMazeType type, Index episodes_per_task = kEpisodesPerTask,
@@ -424,7 +426,7 @@ class PointMazeGoalEnv {
     if (goal < 0 || goal >= num_goals())
       throw std::out_of_range(
           cat("PointMazeGoalEnv::reset: goal ", goal, " outside [0, ", num_goals(), ")"));
-    task_ = goal / episodes_per_task_;
+    task_ = goal % static_cast<Index>(env_.layout().tasks().size());
     const PointMazeTask& t = env_.layout().tasks()[static_cast<std::size_t>(task_)];
     const auto start = noisy_xy(t.init, rng);
     goal_ = noisy_xy(t.goal, rng);
@@ -453,7 +455,7 @@ class PointMazeGoalEnv {
                       static_cast<double>(obs_(1)) - goal_[1]);
   }
   [[nodiscard]] bool success() const { return distance() <= kSuccessThreshold; }
-  [[nodiscard]] std::string goal_group() const { return cat("task", task_ + 1); }
+  [[nodiscard]] std::string goal_group() const { return cat(task_ + 1); }
   [[nodiscard]] std::vector<std::pair<std::string, double>> metrics() const {
     const auto& layout = env_.layout();
     const MazeCell at = PointMazeLayout::cell_of(obs_(0), obs_(1));
