@@ -89,10 +89,11 @@ if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
   if(GOFRESH_SANITIZE)
     # With the sanitizers GCC 12 also flags the self-initialised `__Y = __Y` of its own
     # AVX-512 intrinsics headers as uninitialised.
-    # -O1 with line tables only (-g1), the sanitizers' usual setting: reports keep file and
-    # line, and the build takes about 40% of the time of RelWithDebInfo's -O2 -g.
+    # Line tables only (-g1): reports keep file and line, and the build takes about 70% of
+    # the time of RelWithDebInfo's full -g (-O1 would halve it again, but the training
+    # examples then run three times as long).
     target_compile_options(gofresh_dev INTERFACE -fsanitize=address,undefined
-      -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g1
+      -fno-sanitize-recover=all -fno-omit-frame-pointer -g1
       $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
     target_link_options(gofresh_dev INTERFACE -fsanitize=address,undefined)
   endif()
