@@ -554,12 +554,16 @@ struct PointMazeDatasetConfig {
           sim(2, t) = static_cast<float>(v[0]);
           sim(3, t) = static_cast<float>(v[1]);
         };
-        o.col(0) = env.observation<float>();
+        // Entries one by one: GCC 12 misreads Eigen's packet copies of 2-vectors as reads past
+        // their end (-Warray-bounds) in builds without AVX.
+        const auto [x0, y0] = env.xy();
+        o(0, 0) = static_cast<float>(x0);
+        o(1, 0) = static_cast<float>(y0);
         for (Index t = 0; t < config.length; ++t) {
           record_sim(t);
-          Vector<float> act(2);
           if (config.kind == PointMazeData::kRandom) {
-            act << uniform<float>(rng, -1.f, 1.f), uniform<float>(rng, -1.f, 1.f);
+            a(0, t) = uniform<float>(rng, -1.f, 1.f);
+            a(1, t) = uniform<float>(rng, -1.f, 1.f);
           } else {
             const auto [x, y] = env.xy();
             const MazeCell next = layout.next_cell(PointMazeLayout::cell_of(x, y),
@@ -568,12 +572,11 @@ struct PointMazeDatasetConfig {
             const double norm = std::hypot(nx - x, ny - y) + 1e-6;
             for (Index k = 0; k < 2; ++k) {
               const double dir = (k == 0 ? nx - x : ny - y) / norm;
-              act(k) = static_cast<float>(
+              a(k, t) = static_cast<float>(
                   std::clamp(dir + config.noise * normal<double>(rng), -1.0, 1.0));
             }
           }
-          a.col(t) = act;
-          const auto [ax, ay] = env.step(act, rng).arrived;
+          const auto [ax, ay] = env.step(a.col(t), rng).arrived;
           o(0, t + 1) = static_cast<float>(ax);
           o(1, t + 1) = static_cast<float>(ay);
           // A navigate goal reached (after the step, before a teleport) is replaced.
