@@ -34,7 +34,6 @@
 #endif
 
 #include "harness/cli.hpp"
-#include "harness/files.hpp"
 
 namespace {
 
@@ -171,19 +170,19 @@ int main(int argc, char** argv) {
                                       : env == "walker"      ? 9
                                       : env == "pointmaze"   ? 2
                                                              : 0;
-      const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-      if (!parent.empty()) gofresh::examples::make_directories(parent);
-      const gofresh::Index train = data.num_episodes() - validation;
-      gofresh::io::save_ogbench(validation > 0 ? episodes_of(data, 0, train) : data, out,
-                                {.compress = compress, .qpos_dim = qpos_dim});
+      std::optional<gofresh::EpisodeDataset> val_data;
       if (validation > 0) {
+        const gofresh::Index train = data.num_episodes() - validation;
+        val_data = episodes_of(data, train, validation);
+        data = episodes_of(data, 0, train);
+      }
+      gofresh::io::save_ogbench(data, out, {.compress = compress, .qpos_dim = qpos_dim});
+      if (val_data) {
         std::filesystem::path val = out;
         val.replace_filename(val.stem().string() + "-val" + val.extension().string());
-        gofresh::io::save_ogbench(episodes_of(data, train, validation), val,
-                                  {.compress = compress, .qpos_dim = qpos_dim});
+        gofresh::io::save_ogbench(*val_data, val, {.compress = compress, .qpos_dim = qpos_dim});
         std::fprintf(stderr, "generate_dataset: wrote %lld validation episodes to %s\n",
                      static_cast<long long>(validation), val.c_str());
-        data = episodes_of(data, 0, train);
       }
     } else {
       gofresh::io::save_episode_directory(data, out, compress);

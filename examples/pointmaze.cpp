@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
       .bind_config =
           [](gofresh::examples::EnvironmentSpec<gofresh::mujoco::PointMazeGoalEnv>& s,
              const gofresh::examples::RunConfig& c) {
-            const auto layout = std::make_shared<const PointMazeLayout>(
-                gofresh::mujoco::parse_point_maze(c.data.layout));
+            const auto layout =
+                PointMazeLayout::shared(gofresh::mujoco::parse_point_maze(c.data.layout));
             s.oracle_distance = [layout](const gofresh::EpisodeDataset& data, Index a, Index b) {
               const auto x = data.observation(a), y = data.observation(b);
               return maze_distance(*layout, x(0), x(1), y(0), y(1));

@@ -166,6 +166,13 @@ int run_pipeline(const EnvironmentSpec<E>& spec, const RunConfig& c, const RunOp
                                      {"eval.goals", c.eval.goals}})
     check_utf8(option, path);
   check_data_choices(spec, c);
+  // A spec fitted to this run's settings (checked above, since bind_config reads them).
+  if (spec.bind_config) {
+    EnvironmentSpec<E> bound = spec;
+    bound.bind_config = {};
+    spec.bind_config(bound, c);
+    return run_pipeline(bound, c, o);
+  }
   set_num_threads(o.threads);
   const Method method = parse_method(c.policy.method);
   const E env = spec.make_env(c);

@@ -215,11 +215,7 @@ int pipeline_main(int argc, char** argv, const std::string& title, const std::st
       std::printf("%s\n", to_json(c).dump(2).c_str());
       return 0;
     }
-    check_data_choices(spec, c);  // before bind_config reads them
-    if (!spec.bind_config) return run_pipeline(spec, c, o.run);
-    EnvironmentSpec<E> bound = spec;
-    spec.bind_config(bound, c);
-    return run_pipeline(bound, c, o.run);
+    return run_pipeline(spec, c, o.run);
   });
 }
 

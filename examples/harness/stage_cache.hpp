@@ -39,19 +39,20 @@ inline StageKeys stage_keys(const RunConfig& c, const std::string& environment,
   StageKeys k;
   // Generated data is its configuration; loaded data its content (new files at the same path
   // are new data).
-  // The layout and collection only where an environment has them, so that the keys of the
-  // others are what they were before these settings existed.
-  json generated = to_json(c.data);
-  for (const char* name : {"layout", "collection"})
-    if (generated[name] == "") generated.erase(name);
-  if (c.data.dir.empty())
+  if (c.data.dir.empty()) {
+    // The layout and collection only where an environment has them, so that the keys of the
+    // others are what they were before these settings existed.
+    json generated = to_json(c.data);
+    for (const char* name : {"layout", "collection"})
+      if (generated[name] == "") generated.erase(name);
     k.data = {{"environment", environment}, {"generated", generated}, {"seed", c.seed}};
-  else
+  } else {
     k.data = {
         {"environment", environment}, {"dir", c.data.dir}, {"content", data_content.value_or("")}};
-  // Loaded data are the same data in any layout, but what is made of them is not (the oracle's
-  // reward, the evaluation).
-  if (!c.data.dir.empty() && !c.data.layout.empty()) k.data["layout"] = c.data.layout;
+    // Loaded data are the same data in any layout, but what is made of them is not (the
+    // oracle's reward, the evaluation).
+    if (!c.data.layout.empty()) k.data["layout"] = c.data.layout;
+  }
   k.rnet = {{"data", k.data}, {"seed", c.seed}, {"rnet", to_json(c.rnet)}};
   k.graph = {{"rnet", k.rnet}, {"graph", to_json(c.graph)}};
   // The policy section without the relabelers of the other method families.

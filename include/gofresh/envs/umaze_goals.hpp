@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "gofresh/core/config.hpp"
-#include "gofresh/core/memory.hpp"
 #include "gofresh/envs/point_umaze.hpp"
 #include "gofresh/io/csv.hpp"
 #include "gofresh/rl/concepts.hpp"
@@ -84,10 +83,7 @@ static_assert(GoalEnvironment<UMazeGoalEnv>);
   const Index cx = csv.column("x");
   const Index cy = csv.column("y");
   const Index co = csv.find_column("ori");
-  check_memory(static_cast<double>(rows) * sizeof(MazeGoal),
-               cat(path, ": reading ", rows, " goals"));
-  std::vector<MazeGoal> goals;
-  goals.reserve(static_cast<std::size_t>(rows));
+  auto goals = io::CsvReader::vector_with_room<MazeGoal>(rows, path, "goals");
   while (csv.next()) {
     const double x = csv.number(cx);
     const double y = csv.number(cy);

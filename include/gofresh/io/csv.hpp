@@ -129,9 +129,16 @@ class CsvReader : public detail::CsvHeader {
   /// IoError as count_rows().
   template <class T>
   [[nodiscard]] static std::vector<T> vector_for_rows(const std::filesystem::path& path) {
-    const Index rows = count_rows(path);
-    check_memory(static_cast<double>(rows) * sizeof(T),
-                 cat(path.string(), ": reading ", rows, " rows"));
+    return vector_with_room<T>(count_rows(path), path.string());
+  }
+
+  /// An empty vector with room for `rows` values read from `source` (named with `what` in the
+  /// message).
+  /// @throws std::invalid_argument when they need more memory than the process may use.
+  template <class T>
+  [[nodiscard]] static std::vector<T> vector_with_room(Index rows, const std::string& source,
+                                                       std::string_view what = "rows") {
+    check_memory(static_cast<double>(rows) * sizeof(T), cat(source, ": reading ", rows, " ", what));
     std::vector<T> v;
     v.reserve(static_cast<std::size_t>(rows));
     return v;

@@ -162,6 +162,17 @@ inline void write_episode_files(const EpisodeDataset& data, const std::filesyste
 
 }  // namespace detail
 
+namespace detail {
+// Makes the directories `path` is to be written in.
+inline void create_parent_directories(const std::filesystem::path& path) {
+  const std::filesystem::path parent =
+      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw IoError(cat(parent.string(), ": cannot create the directory (", ec.message(), ")"));
+}
+}  // namespace detail
+
 /// Writes a dataset as a per-episode directory (layout 1) readable by the reference
 /// implementation and by numpy: `episode_<index:06d>_<T>.npz` with float32 `observation`,
 /// `action` (a zero action[0] prepended) and `physics` when the dataset has simulator states.
@@ -180,9 +191,7 @@ inline void save_episode_directory(const EpisodeDataset& data, const std::filesy
                               ? ": the directory is not empty (a dataset there would mix with this "
                                 "one); remove it or choose a new --out"
                               : ": exists and is not a directory; choose a new --out"));
-  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  if (ec) throw IoError(cat(parent.string(), ": cannot create the directory (", ec.message(), ")"));
+  detail::create_parent_directories(dir);
   const fs::path tmp = dir.string() + ".tmp-" + std::to_string(current_process_id());
   fs::remove_all(tmp, ec);
   if (!fs::create_directory(tmp, ec) || ec)
@@ -308,7 +317,8 @@ struct OgbenchWriteOptions {
 
 /// Writes a dataset as OGBench's data-generation scripts do (layout 2, compact form): float32
 /// `observations` and `actions` (the action stored at each terminal state is zero), bool
-/// `terminals`, and float32 `qpos` / `qvel` when asked for.
+/// `terminals`, and float32 `qpos` / `qvel` when asked for; missing directories of `path` are
+/// made.
 /// @throws std::invalid_argument if qpos_dim is set and the dataset has fewer simulator state
 /// entries.
 inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path& path,
@@ -335,6 +345,7 @@ inline void save_ogbench(const EpisodeDataset& data, const std::filesystem::path
     npz.set("qvel", NpyArray::from_matrix(Matrix<float>(
                         data.sim_states().bottomRows(data.sim_dim() - options.qpos_dim))));
   }
+  detail::create_parent_directories(path);
   write_npz(path, npz, options.compress);
 }
 

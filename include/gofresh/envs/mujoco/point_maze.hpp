@@ -120,6 +120,25 @@ class PointMazeLayout {
         teleport_out_ = {{1, 7}, {6, 1}, {6, 10}};
         break;
     }
+    // Every pair's hops, once: the expert, the oracle and the metrics ask for them at every
+    // step.
+    const std::size_t n = static_cast<std::size_t>(rows() * cols());
+    hops_.assign(n * n, -1);
+    for (const MazeCell c : free_cells()) {
+      const std::vector<int> row = breadth_first(c);
+      std::copy(row.begin(), row.end(), hops_.begin() + static_cast<std::ptrdiff_t>(index(c) * n));
+    }
+  }
+
+  /// The layout of a type, made once and shared.
+  [[nodiscard]] static const std::shared_ptr<const PointMazeLayout>& shared(PointMazeType type) {
+    static const std::array<std::shared_ptr<const PointMazeLayout>, 4> layouts = [] {
+      std::array<std::shared_ptr<const PointMazeLayout>, 4> l;
+      for (std::size_t t = 0; t < 4; ++t)
+        l[t] = std::make_shared<const PointMazeLayout>(static_cast<PointMazeType>(t));
+      return l;
+    }();
+    return layouts[static_cast<std::size_t>(type)];
   }
 
   [[nodiscard]] PointMazeType type() const noexcept { return type_; }
@@ -171,39 +190,24 @@ class PointMazeLayout {
   /// Breadth-first hops from `from` to every cell over free 4-neighbours, row-major; -1 for walls
   /// and cells it cannot reach.
   [[nodiscard]] std::vector<int> hops_from(MazeCell from) const {
-    std::vector<int> hops(static_cast<std::size_t>(rows() * cols()), -1);
-    if (wall(from)) return hops;
-    std::deque<MazeCell> queue{from};
-    hops[index(from)] = 0;
-    while (!queue.empty()) {
-      const MazeCell c = queue.front();
-      queue.pop_front();
-      for (const auto& [di, dj] : kSteps) {
-        const MazeCell n{c.i + di, c.j + dj};
-        if (wall(n) || hops[index(n)] >= 0) continue;
-        hops[index(n)] = hops[index(c)] + 1;
-        queue.push_back(n);
-      }
-    }
-    return hops;
+    if (wall(from)) return std::vector<int>(static_cast<std::size_t>(rows() * cols()), -1);
+    const auto row = hops_.begin() + static_cast<std::ptrdiff_t>(index(from) * cells());
+    return {row, row + static_cast<std::ptrdiff_t>(cells())};
   }
 
   /// The hops between two cells along free cells; -1 when either is a wall or they are not
   /// connected (teleports are not paths).
   [[nodiscard]] int hops(MazeCell a, MazeCell b) const {
-    if (wall(b)) return -1;
-    return hops_from(a)[index(b)];
+    if (wall(a) || wall(b)) return -1;
+    return hops_[index(a) * cells() + index(b)];
   }
 
   /// The expert's next cell toward `goal` (`get_oracle_subgoal`): of the free 4-neighbours of
   /// `from`, in the order up, left, down, right, the first with the fewest hops to the goal,
   /// if fewer than from's own; else `from` itself.
   [[nodiscard]] MazeCell next_cell(MazeCell from, MazeCell goal) const {
-    const std::vector<int> to_goal = hops_from(goal);
-    auto value = [&](MazeCell c) {
-      // Cells outside the map count as walls; a wall's -1 is OGBench's BFS map value too.
-      return wall(c) ? -1 : to_goal[index(c)];
-    };
+    // A wall's -1 is OGBench's BFS map value too.
+    auto value = [&](MazeCell c) { return hops(goal, c); };
     MazeCell best = from;
     for (const auto& [di, dj] : kSteps) {
       const MazeCell n{from.i + di, from.j + dj};
@@ -265,11 +269,32 @@ class PointMazeLayout {
   [[nodiscard]] std::size_t index(MazeCell c) const noexcept {
     return static_cast<std::size_t>(c.i * cols() + c.j);
   }
+  [[nodiscard]] std::size_t cells() const noexcept {
+    return static_cast<std::size_t>(rows() * cols());
+  }
+  // Hops from `from` (a free cell) to every cell.
+  [[nodiscard]] std::vector<int> breadth_first(MazeCell from) const {
+    std::vector<int> hops(cells(), -1);
+    std::deque<MazeCell> queue{from};
+    hops[index(from)] = 0;
+    while (!queue.empty()) {
+      const MazeCell c = queue.front();
+      queue.pop_front();
+      for (const auto& [di, dj] : kSteps) {
+        const MazeCell n{c.i + di, c.j + dj};
+        if (wall(n) || hops[index(n)] >= 0) continue;
+        hops[index(n)] = hops[index(c)] + 1;
+        queue.push_back(n);
+      }
+    }
+    return hops;
+  }
 
   PointMazeType type_;
   std::vector<std::string> map_;
   std::vector<PointMazeTask> tasks_;
   std::vector<MazeCell> teleport_in_, teleport_out_;
+  std::vector<int> hops_;  ///< hops_[index(a) * cells() + index(b)]
 };
 
 /// The point mass in a maze, stepped as OGBench's PointEnv: `qpos += 0.2 * action`, `qvel = 0`,
@@ -287,7 +312,7 @@ class PointMaze {
     static const std::array<std::shared_ptr<const Model>, 4> models = [] {
       std::array<std::shared_ptr<const Model>, 4> m;
       for (int t = 0; t < 4; ++t) {
-        const PointMazeLayout layout(static_cast<PointMazeType>(t));
+        const PointMazeLayout& layout = *PointMazeLayout::shared(static_cast<PointMazeType>(t));
         m[static_cast<std::size_t>(t)] = Model::from_string(
             layout.mjcf(), cat("pointmaze-", point_maze_name(layout.type()), " model"));
       }
@@ -297,7 +322,7 @@ class PointMaze {
   }
 
   explicit PointMaze(PointMazeType type)
-      : layout_(std::make_shared<const PointMazeLayout>(type)), data_(model(type)) {
+      : layout_(PointMazeLayout::shared(type)), data_(model(type)) {
     mj_resetData(model(type)->get(), data_.get());
     mj_forward(model(type)->get(), data_.get());
   }
@@ -522,7 +547,7 @@ struct PointMazeDatasetConfig {
                   cat("PointMazeDatasetConfig: length must be >= 1, got ", config.length));
   GOFRESH_EXPECTS(config.noise >= 0 && std::isfinite(config.noise),
                   cat("PointMazeDatasetConfig: noise must be finite and >= 0, got ", config.noise));
-  const PointMazeLayout layout(config.maze);
+  const PointMazeLayout& layout = *PointMazeLayout::shared(config.maze);
   const std::vector<MazeCell> cells = layout.free_cells();
   const std::vector<MazeCell> vertices = layout.vertex_cells();
   auto pick = [](const std::vector<MazeCell>& from, Rng& rng) {
@@ -536,10 +561,9 @@ struct PointMazeDatasetConfig {
         MazeCell goal_cell = start;
         if (config.kind == PointMazeData::kNavigate) goal_cell = pick(vertices, rng);
         if (config.kind == PointMazeData::kStitch) {
-          const std::vector<int> hops = layout.hops_from(start);
           std::vector<MazeCell> near;
           for (const MazeCell c : cells)
-            if (hops[static_cast<std::size_t>(c.i * layout.cols() + c.j)] == 4) near.push_back(c);
+            if (layout.hops(start, c) == 4) near.push_back(c);
           if (!near.empty()) goal_cell = pick(near, rng);
         }
         // The start's noise, then the goal's, in the order of OGBench's reset.
