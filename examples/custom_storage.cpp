@@ -2,10 +2,11 @@
 //
 //   custom_storage [EPISODES [RNET_EPOCHS]]   (defaults 200 5)
 //
-// Any type that models GraphStorage (num_vertices, num_edges, sorted out_edges, has_edge) and is
-// constructible from the builder's AdjacencyList holds the memory's topology: here a sorted edge
-// list with a binary-search has_edge, in place of the built-in CSRGraph. The memory is the same
-// graph whatever the storage.
+// Any type that models GraphStorage (num_vertices, num_edges, out_edges as any forward range of
+// heads in a fixed order, has_edge) with 32-bit ids and is constructible from the builder's
+// AdjacencyList holds the memory's topology: here a sorted edge list with a binary-search
+// has_edge, in place of the built-in CSRGraph. The memory is the same graph whatever the storage
+// (tests/graph/any_storage_test.cpp has std::set, std::list and implicit 64-bit storages).
 #include <gofresh/gofresh.hpp>
 
 #include <algorithm>

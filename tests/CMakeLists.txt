@@ -80,6 +80,7 @@ gofresh_add_test(reachability_test
 
 gofresh_add_test(graph_test
   graph/storage_test.cpp
+  graph/any_storage_test.cpp
   graph/paths_test.cpp
   graph/quality_test.cpp
   graph/planner_test.cpp

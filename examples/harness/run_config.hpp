@@ -149,6 +149,11 @@ inline const std::vector<std::pair<NodeOverflow, const char*>>& enum_names(NodeO
       {NodeOverflow::kReplaceRandom, "replace_random"}, {NodeOverflow::kStop, "stop"}};
   return names;
 }
+inline const std::vector<std::pair<PathStorage, const char*>>& enum_names(PathStorage) {
+  static const std::vector<std::pair<PathStorage, const char*>> names = {
+      {PathStorage::kAllPairs, "all_pairs"}, {PathStorage::kOnDemand, "on_demand"}};
+  return names;
+}
 inline const std::vector<std::pair<GoFreshReward, const char*>>& enum_names(GoFreshReward) {
   static const std::vector<std::pair<GoFreshReward, const char*>> names = {
       {GoFreshReward::kGraphAndRNet, "graph_and_rnet"},

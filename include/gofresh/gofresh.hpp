@@ -35,11 +35,13 @@
 #include "gofresh/graph/graph.hpp"
 #include "gofresh/graph/graph_file.hpp"
 #include "gofresh/graph/memory_query.hpp"
+#include "gofresh/graph/path_storage.hpp"
 #include "gofresh/graph/planner.hpp"
 #include "gofresh/graph/quality.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
 #include "gofresh/graph/scc.hpp"
 #include "gofresh/graph/shortest_paths.hpp"
+#include "gofresh/graph/single_source_paths.hpp"
 
 #include "gofresh/io/csv.hpp"
 #include "gofresh/io/dataset_files.hpp"

@@ -176,19 +176,43 @@ TEST_CASE("The memory's file keeps the builder's settings; format 2 files still 
   CHECK(back.built_with->seed == 9);
   CHECK(back.nearest_candidates() == 3);
 
-  // A format-2 file: the same payload without the settings, under version 2.
+  // Older formats, forged from this one's payload. Format 4 put the path storage (1 + 8 bytes)
+  // before the tables, which stats (12 x 8 bytes) follow, and two settings (1 + 8 bytes) at
+  // the end of built_with.
+  const auto n = static_cast<std::size_t>(g.num_nodes());
+  const std::size_t tables = 8 + n * n * 2 + 8 + n * n * 4;
+  auto payload_of = [&](const gofresh::ReachabilityGraph& graph) {
+    gofresh::save_graph(dir / "now.bin", graph);
+    auto archive = gofresh::read_archive(dir / "now.bin", gofresh::kReachabilityGraphKind,
+                                         gofresh::kReachabilityGraphVersion);
+    std::string payload(archive.payload.remaining(), '\0');
+    archive.payload.read_array(payload.data(), payload.size(), "payload");
+    return payload;
+  };
+  auto write_as = [&](const std::string& payload, std::uint32_t version, const char* name) {
+    gofresh::ByteWriter old;
+    old.write_array(payload.data(), payload.size());
+    gofresh::write_archive(dir / name, gofresh::kReachabilityGraphKind, version, old);
+    return gofresh::load_graph(dir / name);
+  };
+  // Format 3: with the settings, without the path storage.
+  std::string v3 = payload_of(g);
+  v3.erase(v3.size() - 9, 9);
+  const std::size_t settings = 8 + 1 + 3 * 8 + 1 + 8 + 1 + 8;
+  v3.erase(v3.size() - settings - 1 - 12 * 8 - tables - 9, 9);
+  const auto from_v3 = write_as(v3, 3, "v3.bin");
+  REQUIRE(from_v3.built_with);
+  CHECK(from_v3.built_with->nearest_candidates == 3);
+  CHECK(from_v3.built_with->paths == gofresh::PathStorage::kAllPairs);
+  CHECK(from_v3.paths.hop_table() == g.paths.hop_table());
+  // Format 2: without the settings either.
   auto hand = g;
   hand.built_with.reset();
-  gofresh::save_graph(dir / "v3.bin", hand);
-  auto archive = gofresh::read_archive(dir / "v3.bin", gofresh::kReachabilityGraphKind,
-                                       gofresh::kReachabilityGraphVersion);
-  std::string payload(archive.payload.remaining() - 1, '\0');
-  archive.payload.read_array(payload.data(), payload.size(), "payload");
-  gofresh::ByteWriter old;
-  old.write_array(payload.data(), payload.size());
-  gofresh::write_archive(dir / "v2.bin", gofresh::kReachabilityGraphKind, 2, old);
-  const auto v2 = gofresh::load_graph(dir / "v2.bin");
-  CHECK_FALSE(v2.built_with);
-  CHECK(v2.nearest_candidates() == gofresh::kDefaultNearestCandidates);
-  CHECK(v2.paths.hop_table() == g.paths.hop_table());
+  std::string v2 = payload_of(hand);
+  v2.pop_back();  // the built_with flag
+  v2.erase(v2.size() - 12 * 8 - tables - 9, 9);
+  const auto from_v2 = write_as(v2, 2, "v2.bin");
+  CHECK_FALSE(from_v2.built_with);
+  CHECK(from_v2.nearest_candidates() == gofresh::kDefaultNearestCandidates);
+  CHECK(from_v2.paths.hop_table() == g.paths.hop_table());
 }

@@ -7,18 +7,12 @@
 #include <gofresh/graph/scc.hpp>
 #include <gofresh/graph/shortest_paths.hpp>
 
+#include "support/graph_toys.hpp"
+
 using gofresh::AdjacencyList;
 using gofresh::Vertex;
 
 namespace {
-
-AdjacencyList random_graph(gofresh::Rng& rng, Vertex n, int edges) {
-  AdjacencyList g(n);
-  for (int k = 0; k < edges; ++k)
-    g.add_edge(static_cast<Vertex>(gofresh::uniform_int(rng, 0, n - 1)),
-               static_cast<Vertex>(gofresh::uniform_int(rng, 0, n - 1)));
-  return g;
-}
 
 // Transitive closure by repeated squaring of a boolean matrix: the brute-force reference.
 std::vector<char> closure(const AdjacencyList& g) {
@@ -43,7 +37,8 @@ TEST_CASE("strongly_connected_components agrees with brute force", "[graph][scc]
   gofresh::Rng rng(1);
   for (int trial = 0; trial < 40; ++trial) {
     const auto n = static_cast<Vertex>(gofresh::uniform_int(rng, 1, 60));
-    const auto g = random_graph(rng, n, static_cast<int>(gofresh::uniform_int(rng, 0, 3 * n)));
+    const auto g =
+        gofresh::test::random_graph(rng, n, static_cast<int>(gofresh::uniform_int(rng, 0, 3 * n)));
     const auto comps = gofresh::strongly_connected_components(g);
     const auto r = closure(g);
     const auto nn = static_cast<std::size_t>(n);
@@ -76,7 +71,8 @@ TEST_CASE("ShortestPaths: BFS hop counts equal Floyd-Warshall; paths use real ed
   gofresh::Rng rng(2);
   for (int trial = 0; trial < 20; ++trial) {
     const auto n = static_cast<Vertex>(gofresh::uniform_int(rng, 1, 50));
-    const auto g = random_graph(rng, n, static_cast<int>(gofresh::uniform_int(rng, 0, 4 * n)));
+    const auto g =
+        gofresh::test::random_graph(rng, n, static_cast<int>(gofresh::uniform_int(rng, 0, 4 * n)));
     const gofresh::ShortestPaths<> sp(g);
     const auto fw = gofresh::floyd_warshall_hops(g);
     for (Vertex a = 0; a < n; ++a)
@@ -100,7 +96,7 @@ TEST_CASE("ShortestPaths: BFS hop counts equal Floyd-Warshall; paths use real ed
 TEST_CASE("ShortestPaths: independent of the thread count; too many vertices rejected",
           "[graph][paths]") {
   gofresh::Rng rng(3);
-  const auto g = random_graph(rng, 300, 1500);
+  const auto g = gofresh::test::random_graph(rng, 300, 1500);
   gofresh::set_num_threads(1);
   const gofresh::ShortestPaths<> one(g);
   gofresh::set_num_threads(2);

@@ -1,6 +1,8 @@
 // Graph-test helpers shared by the tests of the builder's stages.
 #pragma once
 
+#include <gofresh/core/random.hpp>
+#include <gofresh/graph/adjacency_list.hpp>
 #include <gofresh/graph/reachability_graph.hpp>
 
 #include <vector>
@@ -13,6 +15,15 @@ namespace gofresh::test {
 struct RightDriftModel : DriftModel {
   RightDriftModel() : DriftModel{.radius = 1.0f, .drift = 0.3f} {}
 };
+
+/// A digraph on n vertices with `edges` uniformly drawn edges (duplicates merged).
+inline AdjacencyList random_graph(Rng& rng, Vertex n, int edges) {
+  AdjacencyList g(n);
+  for (int k = 0; k < edges; ++k)
+    g.add_edge(static_cast<Vertex>(uniform_int(rng, 0, n - 1)),
+               static_cast<Vertex>(uniform_int(rng, 0, n - 1)));
+  return g;
+}
 
 /// The dataset state of each node, in node order.
 template <class Memory>

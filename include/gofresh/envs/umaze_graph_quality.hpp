@@ -51,7 +51,7 @@ inline double median_of(std::vector<double>& v) {
 /// nodes' (x, y), the edges between non-adjacent rooms, and the median hops from the start room
 /// to each room. Node observations must start with x, y (PointUMaze's observation).
 /// @throws std::invalid_argument if the node observations have fewer than 2 entries.
-template <GraphStorage Storage>
+template <MemoryGraphStorage Storage>
 [[nodiscard]] UMazeGraphQuality umaze_graph_quality(const BasicReachabilityGraph<Storage>& g,
                                                     const GraphQualityConfig& base = {}) {
   const Matrix<float> obs = g.node_observations();

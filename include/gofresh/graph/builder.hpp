@@ -5,6 +5,7 @@
 /// and edges.hpp.
 #pragma once
 
+#include <algorithm>
 #include <concepts>
 #include <functional>
 #include <string>
@@ -29,13 +30,14 @@
 namespace gofresh {
 
 /// Builds the graph memory (paper Algorithm 1): embed_states, select_nodes, nearest_nodes,
-/// build_edges, connect_components, then all-pairs hop counts and next hops by one BFS per
-/// node. `log` (optional) receives one line per stage, and a line starting "warning: " for each
-/// sign that the memory is wrong (a full memory, and graph_warnings). The stages build on
-/// AdjacencyList; the result is frozen into `Storage` (CSRGraph by default, or any GraphStorage
-/// constructible from an AdjacencyList), the same graph whatever the storage.
+/// build_edges, connect_components, then hop counts and next hops by one BFS per node, all at
+/// once or on demand (GraphBuilderConfig::paths). `log` (optional) receives one line per stage, and
+/// a line starting "warning: " for each sign that the memory is wrong (a full memory, and
+/// graph_warnings). The stages build on AdjacencyList; the result is frozen into `Storage`
+/// (CSRGraph by default, or any GraphStorage constructible from an AdjacencyList), the same graph
+/// whatever the storage.
 /// @throws std::invalid_argument for a bad configuration or an empty dataset.
-template <GraphStorage Storage = CSRGraph, ReachabilityModel M>
+template <MemoryGraphStorage Storage = CSRGraph, ReachabilityModel M>
 requires std::constructible_from<Storage, const AdjacencyList&>
 [[nodiscard]] BasicReachabilityGraph<Storage> build_graph(
     const M& model, const EpisodeDataset& data, const GraphBuilderConfig& config,
@@ -117,17 +119,19 @@ requires std::constructible_from<Storage, const AdjacencyList&>
   prov.offsets.assign(static_cast<std::size_t>(frozen.num_edges()) + 1, 0);
   prov.first_edge.assign(static_cast<std::size_t>(n) + 1, 0);
   prov.transitions.reserve(edges.records.size());
-  const auto& records = edges.records;
-  std::size_t r = 0;
+  const auto& records = edges.records;  // sorted by (from, to, transition)
   std::int64_t edge = 0;
   for (Vertex u = 0; u < n; ++u) {
     prov.first_edge[static_cast<std::size_t>(u)] = edge;
-    for (const Vertex v : frozen.out_edges(u)) {
-      while (r < records.size() &&
-             (records[r].from < u || (records[r].from == u && records[r].to < v)))
-        ++r;
-      while (r < records.size() && records[r].from == u && records[r].to == v)
-        prov.transitions.push_back(records[r++].transition);
+    // Heads in whatever order the storage lists them: each edge's records found by search.
+    for (const auto head : frozen.out_edges(u)) {
+      const auto v = static_cast<Vertex>(head);
+      const auto [first, last] =
+          std::equal_range(records.begin(), records.end(), EdgeRecord{u, v, 0},
+                           [](const EdgeRecord& a, const EdgeRecord& b) {
+                             return a.from != b.from ? a.from < b.from : a.to < b.to;
+                           });
+      for (auto it = first; it != last; ++it) prov.transitions.push_back(it->transition);
       prov.offsets[static_cast<std::size_t>(++edge)] =
           static_cast<std::int64_t>(prov.transitions.size());
     }
@@ -139,10 +143,17 @@ requires std::constructible_from<Storage, const AdjacencyList&>
   result.nn_in = std::move(nn.in);
 
   t0 = Clock::now();
-  result.paths =
-      ShortestPaths<typename BasicReachabilityGraph<Storage>::Hop>(result.graph.topology());
-  stats.seconds_paths = seconds_since(t0);
-  say(cat("all-pairs shortest paths over ", n, " nodes in ", seconds_text(stats.seconds_paths)));
+  using Paths = ShortestPaths<typename BasicReachabilityGraph<Storage>::Hop>;
+  if (config.paths == PathStorage::kAllPairs) {
+    result.paths = Paths(result.graph.topology());
+    stats.seconds_paths = seconds_since(t0);
+    say(cat("all-pairs shortest paths over ", n, " nodes in ", seconds_text(stats.seconds_paths)));
+  } else {
+    result.paths = Paths::on_demand(result.graph.topology(), config.cached_targets);
+    stats.seconds_paths = seconds_since(t0);
+    say(cat("shortest paths over ", n, " nodes on demand (", config.cached_targets,
+            " targets cached)"));
+  }
   if (log)
     for (const std::string& w : graph_warnings(result)) say("warning: " + w);
   return result;

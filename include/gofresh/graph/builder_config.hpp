@@ -7,6 +7,7 @@
 #include "gofresh/core/config.hpp"
 #include "gofresh/core/fields.hpp"
 #include "gofresh/core/types.hpp"
+#include "gofresh/graph/path_storage.hpp"
 
 namespace gofresh {
 
@@ -42,11 +43,27 @@ struct GraphBuilderConfig {
   /// edges (see make_trajectory_consistent); false is the paper's rule.
   bool trajectory_consistent = true;
   std::uint64_t seed = 0;  ///< subsampling and replacement draws
+  /// How the memory holds its shortest paths: the all-pairs table (the paper's, for at most
+  /// 65,534 nodes) or columns computed on demand, for memories too large for a table.
+  PathStorage paths = PathStorage::kAllPairs;
+  /// With paths = kOnDemand, the number of targets whose columns are kept; it changes speed,
+  /// never answers.
+  Index cached_targets = 64;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
-    GOFRESH_EXPECTS(capacity >= 1 && capacity < 65535,
-                    cat("GraphBuilderConfig: capacity must be in [1, 65534], got ", capacity));
+    if (paths == PathStorage::kAllPairs)
+      GOFRESH_EXPECTS(capacity >= 1 && capacity < 65535,
+                      cat("GraphBuilderConfig: capacity must be in [1, 65534] with all-pairs "
+                          "paths (paths = on_demand holds more), got ",
+                          capacity));
+    else
+      GOFRESH_EXPECTS(capacity >= 1 && capacity <= 2147483647,
+                      cat("GraphBuilderConfig: capacity must be in [1, 2^31 - 1], got ", capacity));
+    GOFRESH_EXPECTS(paths == PathStorage::kAllPairs || paths == PathStorage::kOnDemand,
+                    cat("GraphBuilderConfig: unknown paths value ", static_cast<int>(paths)));
+    GOFRESH_EXPECTS(cached_targets >= 1,
+                    cat("GraphBuilderConfig: cached_targets must be >= 1, got ", cached_targets));
     GOFRESH_EXPECTS(node_ratio > 0 && node_ratio <= 1,
                     cat("GraphBuilderConfig: node_ratio must be in (0, 1], got ", node_ratio));
     GOFRESH_EXPECTS(edge_ratio > 0 && edge_ratio <= 1,
@@ -69,6 +86,8 @@ void for_each_field(const GraphBuilderConfig& c, F&& f) {
   f("nearest_candidates", c.nearest_candidates);
   f("trajectory_consistent", c.trajectory_consistent);
   f("seed", c.seed);
+  f("paths", c.paths);
+  f("cached_targets", c.cached_targets);
 }
 
 }  // namespace gofresh

@@ -23,7 +23,7 @@ struct GraphWarningLimits {
 
 /// Warnings about a memory, each a sentence that says what is odd and what to change; empty
 /// when nothing looks wrong. A node's neighbours are the nodes it has an edge to or from.
-template <GraphStorage Storage>
+template <MemoryGraphStorage Storage>
 [[nodiscard]] std::vector<std::string> graph_warnings(const BasicReachabilityGraph<Storage>& g,
                                                       const GraphWarningLimits& limits = {}) {
   std::vector<std::string> out;

@@ -20,6 +20,7 @@ class Graph {
  public:
   using state_type = State;
   using storage_type = Storage;
+  using vertex_type = vertex_id_t<Storage>;
 
   Graph() = default;
   /// Adopts payloads and a topology with one vertex per payload.
@@ -32,23 +33,28 @@ class Graph {
   }
 
   /// Adds a node and returns its id.
-  Vertex add_node(State state) requires MutableGraphStorage<Storage> {
+  vertex_type add_node(State state) requires MutableGraphStorage<Storage> {
     nodes_.push_back(std::move(state));
     return topology_.add_vertex();
   }
 
   /// Adds u -> v; false if it existed (idempotent).
-  bool add_edge(Vertex u, Vertex v) requires MutableGraphStorage<Storage> {
+  bool add_edge(vertex_type u, vertex_type v) requires MutableGraphStorage<Storage> {
     return topology_.add_edge(u, v);
   }
 
-  [[nodiscard]] Vertex num_nodes() const noexcept { return topology_.num_vertices(); }
+  [[nodiscard]] vertex_type num_nodes() const noexcept { return topology_.num_vertices(); }
   [[nodiscard]] std::int64_t num_edges() const noexcept { return topology_.num_edges(); }
-  [[nodiscard]] std::span<const Vertex> out_edges(Vertex u) const { return topology_.out_edges(u); }
-  [[nodiscard]] bool has_edge(Vertex u, Vertex v) const { return topology_.has_edge(u, v); }
+  /// The heads of u's edges, as the storage lists them (a span for the built-in storages).
+  [[nodiscard]] decltype(auto) out_edges(vertex_type u) const { return topology_.out_edges(u); }
+  [[nodiscard]] bool has_edge(vertex_type u, vertex_type v) const {
+    return topology_.has_edge(u, v);
+  }
 
-  [[nodiscard]] const State& node(Vertex v) const { return nodes_.at(static_cast<std::size_t>(v)); }
-  [[nodiscard]] State& node(Vertex v) { return nodes_.at(static_cast<std::size_t>(v)); }
+  [[nodiscard]] const State& node(vertex_type v) const {
+    return nodes_.at(static_cast<std::size_t>(v));
+  }
+  [[nodiscard]] State& node(vertex_type v) { return nodes_.at(static_cast<std::size_t>(v)); }
   [[nodiscard]] const std::vector<State>& nodes() const noexcept { return nodes_; }
   [[nodiscard]] const Storage& topology() const noexcept { return topology_; }
 

@@ -3,9 +3,11 @@
 /// export_graph_npz (for numpy).
 #pragma once
 
+#include <algorithm>
 #include <concepts>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -23,18 +25,19 @@ namespace gofresh {
 /// Archive kind of a saved ReachabilityGraph.
 inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
 /// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned;
-/// 3: with the builder's settings, `built_with`). Older versions still load.
-inline constexpr std::uint32_t kReachabilityGraphVersion = 3;
+/// 3: with the builder's settings, `built_with`; 4: with the path storage, whose on-demand
+/// paths are saved without a table and computed again on load). Older versions still load.
+inline constexpr std::uint32_t kReachabilityGraphVersion = 4;
 
 // save_graph and load_graph list GraphBuilderConfig's fields one by one (the format is fixed per
 // version): a new field must be added to both, and to a new format version.
-static_assert(field_count<GraphBuilderConfig>() == 9,
+static_assert(field_count<GraphBuilderConfig>() == 11,
               "GraphBuilderConfig changed: save its new field in save_graph and load_graph");
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
 /// versioned, checksummed file, written atomically, with the caller's `label` (see
 /// write_archive; graph_label reads it back).
-template <GraphStorage Storage>
+template <MemoryGraphStorage Storage>
 void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<Storage>& g,
                 std::string_view label = {}) {
   ByteWriter out;
@@ -62,8 +65,14 @@ void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<
   write_vector(g.provenance.transitions);
   write_vector(g.nn_out);
   write_vector(g.nn_in);
-  write_vector(g.paths.hop_table());
-  write_vector(g.paths.next_table());
+  // The path storage, and the table where there is one (on-demand paths are computed again).
+  const bool table = g.paths.storage() == PathStorage::kAllPairs;
+  out.write<std::uint8_t>(static_cast<std::uint8_t>(g.paths.storage()));
+  out.write<std::int64_t>(g.paths.cached_targets());
+  if (table) {
+    write_vector(g.paths.hop_table());
+    write_vector(g.paths.next_table());
+  }
   const auto& s = g.stats;
   for (const Index v : {s.states_scanned, s.nodes_replaced, s.transitions_used, s.states_reassigned,
                         s.components_before_connection, s.connecting_edges})
@@ -83,6 +92,8 @@ void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<
     out.write<std::int64_t>(c.nearest_candidates);
     out.write<std::uint8_t>(c.trajectory_consistent ? 1 : 0);
     out.write<std::uint64_t>(c.seed);
+    out.write<std::uint8_t>(static_cast<std::uint8_t>(c.paths));
+    out.write<std::int64_t>(c.cached_targets);
   }
   write_archive(path, kReachabilityGraphKind, kReachabilityGraphVersion, out, label);
 }
@@ -96,7 +107,7 @@ void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<
 /// Loads a graph written by save_graph, checking every size and index, into `Storage` (which
 /// must be constructible from a CSRGraph).
 /// @throws IoError naming the file and the field at fault.
-template <GraphStorage Storage = CSRGraph>
+template <MemoryGraphStorage Storage = CSRGraph>
 requires std::constructible_from<Storage, const CSRGraph&>
 [[nodiscard]] BasicReachabilityGraph<Storage> load_graph(const std::filesystem::path& path) {
   using Hop = typename BasicReachabilityGraph<Storage>::Hop;
@@ -105,7 +116,7 @@ requires std::constructible_from<Storage, const CSRGraph&>
   BasicReachabilityGraph<Storage> g;
   g.directed = in.read<std::uint8_t>("directed") != 0;
   const auto n = in.read<std::int64_t>("num_nodes");
-  if (n < 0 || n >= ShortestPaths<Hop>::kUnreachable)
+  if (n < 0 || n > std::numeric_limits<Vertex>::max())
     in.fail("num_nodes", cat("implausible node count ", n));
   const Matrix<float> obs = in.read_matrix<float>("node_observations");
   const Matrix<float> emb = in.read_matrix<float>("node_embeddings");
@@ -144,31 +155,72 @@ requires std::constructible_from<Storage, const CSRGraph&>
   }
   CSRGraph csr(static_cast<Vertex>(n), edges);
   if (csr.num_edges() != static_cast<std::int64_t>(targets.size()))
-    in.fail("edge_targets", "duplicate or unsorted edges");
+    in.fail("edge_targets", "duplicate edges");
   if constexpr (std::same_as<Storage, CSRGraph>)
     g.graph = Graph<MemoryNode, CSRGraph>(std::move(nodes), std::move(csr));
   else
     g.graph = Graph<MemoryNode, Storage>(std::move(nodes), Storage(csr));
-  g.provenance.first_edge.assign(offsets.begin(), offsets.end());
-  read_vector(g.provenance.offsets, "provenance_offsets");
-  read_vector(g.provenance.transitions, "provenance_transitions");
-  if (g.provenance.offsets.size() != targets.size() + 1 || g.provenance.offsets.front() != 0 ||
-      g.provenance.offsets.back() != static_cast<std::int64_t>(g.provenance.transitions.size()))
+  EdgeProvenance saved;
+  read_vector(saved.offsets, "provenance_offsets");
+  read_vector(saved.transitions, "provenance_transitions");
+  if (saved.offsets.size() != targets.size() + 1 || saved.offsets.front() != 0 ||
+      saved.offsets.back() != static_cast<std::int64_t>(saved.transitions.size()) ||
+      !std::is_sorted(saved.offsets.begin(), saved.offsets.end()))
     in.fail("provenance_offsets", "inconsistent with the edge count");
+  // The file numbers edges in the saved storage's order of heads; number them in the loaded
+  // storage's order (the same on CSRGraph, whose heads are sorted in both).
+  EdgeProvenance& prov = g.provenance;
+  prov.first_edge.assign(1, 0);
+  prov.offsets.assign(1, 0);
+  prov.transitions.reserve(saved.transitions.size());
+  std::vector<std::pair<Vertex, std::int64_t>> row;  // (head, saved edge number), by head
+  for (Vertex u = 0; u < n; ++u) {
+    row.clear();
+    for (auto k = offsets[static_cast<std::size_t>(u)];
+         k < offsets[static_cast<std::size_t>(u) + 1]; ++k)
+      row.emplace_back(targets[static_cast<std::size_t>(k)], k);
+    std::sort(row.begin(), row.end());
+    for (const auto head : g.graph.out_edges(u)) {
+      const auto v = static_cast<Vertex>(head);
+      const auto it = std::lower_bound(row.begin(), row.end(), std::pair{v, std::int64_t{-1}});
+      if (it == row.end() || it->first != v)
+        in.fail("edge_targets", cat("the storage has an edge ", u, " -> ", v, " the file lacks"));
+      const auto behind = saved.of(it->second);
+      prov.transitions.insert(prov.transitions.end(), behind.begin(), behind.end());
+      prov.offsets.push_back(static_cast<std::int64_t>(prov.transitions.size()));
+    }
+    prov.first_edge.push_back(static_cast<std::int64_t>(prov.offsets.size()) - 1);
+  }
+  if (prov.offsets.size() != saved.offsets.size())
+    in.fail("edge_targets", "the storage holds another number of edges than the file");
   read_vector(g.nn_out, "nn_out");
   read_vector(g.nn_in, "nn_in");
   if (g.nn_out.size() != g.nn_in.size()) in.fail("nn_in", "length differs from nn_out");
   for (const auto* nn : {&g.nn_out, &g.nn_in})
     for (const Vertex v : *nn)
       if (v < 0 || v >= n) in.fail("nearest nodes", cat("vertex ", v, " out of range"));
-  std::vector<Hop> hops;
-  std::vector<Vertex> next;
-  read_vector(hops, "hops");
-  read_vector(next, "next_hops");
-  if (hops.size() != static_cast<std::size_t>(n * n) || next.size() != hops.size())
-    in.fail("hops", "table size differs from num_nodes squared");
-  g.paths =
-      ShortestPaths<Hop>::from_tables(static_cast<Vertex>(n), std::move(hops), std::move(next));
+  const auto storage = archive.version >= 4 ? in.read<std::uint8_t>("path_storage")
+                                            : static_cast<std::uint8_t>(PathStorage::kAllPairs);
+  if (storage > static_cast<std::uint8_t>(PathStorage::kOnDemand))
+    in.fail("path_storage", cat("unknown value ", int{storage}));
+  const auto cached = archive.version >= 4 ? in.read<std::int64_t>("cached_targets") : 0;
+  if (storage == static_cast<std::uint8_t>(PathStorage::kAllPairs)) {
+    if (n >= ShortestPaths<Hop>::kUnreachable)
+      in.fail("num_nodes", cat(n, " nodes are too many for an all-pairs table"));
+    std::vector<Hop> hops;
+    std::vector<Vertex> next;
+    read_vector(hops, "hops");
+    read_vector(next, "next_hops");
+    if (hops.size() != static_cast<std::size_t>(n * n) || next.size() != hops.size())
+      in.fail("hops", "table size differs from num_nodes squared");
+    for (const Vertex v : next)
+      if (v < -1 || v >= n) in.fail("next_hops", cat("vertex ", v, " out of range"));
+    g.paths =
+        ShortestPaths<Hop>::from_tables(static_cast<Vertex>(n), std::move(hops), std::move(next));
+  } else {
+    if (cached < 1) in.fail("cached_targets", cat("must be >= 1, got ", cached));
+    g.paths = ShortestPaths<Hop>::on_demand(g.graph.topology(), cached);
+  }
   auto& s = g.stats;
   for (Index* v : {&s.states_scanned, &s.nodes_replaced, &s.transitions_used, &s.states_reassigned,
                    &s.components_before_connection, &s.connecting_edges})
@@ -190,6 +242,13 @@ requires std::constructible_from<Storage, const CSRGraph&>
     c.nearest_candidates = in.read<std::int64_t>("built_with.nearest_candidates");
     c.trajectory_consistent = in.read<std::uint8_t>("built_with.trajectory_consistent") != 0;
     c.seed = in.read<std::uint64_t>("built_with.seed");
+    if (archive.version >= 4) {
+      const auto paths = in.read<std::uint8_t>("built_with.paths");
+      if (paths > static_cast<std::uint8_t>(PathStorage::kOnDemand))
+        in.fail("built_with.paths", cat("unknown value ", int{paths}));
+      c.paths = static_cast<PathStorage>(paths);
+      c.cached_targets = in.read<std::int64_t>("built_with.cached_targets");
+    }
     try {
       c.validate();
     } catch (const std::invalid_argument& e) {
@@ -203,9 +262,9 @@ requires std::constructible_from<Storage, const CSRGraph&>
 }
 
 /// Writes the graph for inspection with numpy: `node_obs` (n x obs_dim), `node_state` (n),
-/// `edges` (m x 2, from -> to), `hops` (n x n, row = from, 65535 = unreachable), `nn_out` and
-/// `nn_in` (one per dataset state).
-template <GraphStorage Storage>
+/// `edges` (m x 2, from -> to), `hops` (n x n, row = from, 65535 = unreachable; only where the
+/// paths are an all-pairs table), `nn_out` and `nn_in` (one per dataset state).
+template <MemoryGraphStorage Storage>
 void export_graph_npz(const std::filesystem::path& path, const BasicReachabilityGraph<Storage>& g,
                       bool compress = true) {
   using io::NpyArray;
@@ -225,9 +284,11 @@ void export_graph_npz(const std::filesystem::path& path, const BasicReachability
   npz.set("edges", NpyArray::from_matrix(edges));
   // The table is target-major, i.e. the column-major matrix M(from, to); from_matrix(X)
   // writes C-order rows from X's columns, so X = M^T gives rows indexed by `from`.
-  Eigen::Map<const Eigen::Matrix<std::uint16_t, Eigen::Dynamic, Eigen::Dynamic>> hops(
-      g.paths.hop_table().data(), n, n);
-  npz.set("hops", NpyArray::from_matrix(hops.transpose()));
+  if (g.paths.storage() == PathStorage::kAllPairs) {
+    Eigen::Map<const Eigen::Matrix<std::uint16_t, Eigen::Dynamic, Eigen::Dynamic>> hops(
+        g.paths.hop_table().data(), n, n);
+    npz.set("hops", NpyArray::from_matrix(hops.transpose()));
+  }
   auto vertices = [](const std::vector<Vertex>& v) {
     return NpyArray::from_matrix(Eigen::Map<const Eigen::Matrix<Vertex, 1, Eigen::Dynamic>>(
                                      v.data(), static_cast<Index>(v.size())),

@@ -33,7 +33,7 @@ struct StateNodes {
 /// The distances are those of the GO-FRESH reward: d_g(s, g) = hops(NN_out(s), NN_in(g)).
 /// Each query embeds its observations (one model call), scores them against every node and
 /// reads the memory's next-hop table, O(1) per hop. Const and thread-safe after construction.
-template <ReachabilityModel M, GraphStorage Storage = CSRGraph>
+template <ReachabilityModel M, MemoryGraphStorage Storage = CSRGraph>
 class MemoryQuery {
  public:
   using S = typename M::scalar_type;

@@ -136,7 +136,7 @@ struct PlannerWaypoint {
 /// one or two pair logits; the path itself is O(1) per hop from the memory's next-hop table.
 /// The planner is const after construction and may serve several threads, each with its own
 /// episodes.
-template <ReachabilityModel M, GraphStorage Storage = CSRGraph>
+template <ReachabilityModel M, MemoryGraphStorage Storage = CSRGraph>
 class GraphPlanner {
  public:
   using S = typename M::scalar_type;
@@ -285,7 +285,7 @@ class GraphPlanner {
 /// `evaluate` calls it) so that each column's goal is replaced by the planner's choice. The
 /// episodes start at the first call (their goals are that call's goals); call reset() before
 /// the next evaluation.
-template <ReachabilityModel M, GraphStorage Storage, class Policy>
+template <ReachabilityModel M, MemoryGraphStorage Storage, class Policy>
 class PlannedPolicy {
  public:
   /// @pre `planner` outlives the policy (a temporary does not compile).

@@ -124,20 +124,32 @@ template <class Hop, class S, class Oracle>
     auto b = static_cast<Vertex>(uniform_int(rng, 0, n - 2));
     return {a, b >= a ? b + 1 : b};
   };
-  std::vector<double> hops(static_cast<std::size_t>(num)), dist(hops.size());
-  std::vector<char> keep(hops.size(), 0);
+  std::vector<std::pair<Vertex, Vertex>> pairs(static_cast<std::size_t>(num));
   constexpr Index kChunk = 1 << 14;
   const Rng base(config.seed);
   parallel_for_chunks(num, kChunk, [&](Index c, Index b, Index e) {
     Rng rng = base.split(static_cast<std::uint64_t>(c));
-    for (Index k = b; k < e; ++k) {
-      const auto [u, v] = pair_at(k, rng);
+    for (Index k = b; k < e; ++k) pairs[static_cast<std::size_t>(k)] = pair_at(k, rng);
+  });
+  // Paths on demand answer the pairs grouped by target, one column each; the results go to the
+  // pairs' own places, so they are the same in either storage.
+  std::vector<Index> order(pairs.size());
+  std::iota(order.begin(), order.end(), Index{0});
+  if (paths.storage() == PathStorage::kOnDemand)
+    std::stable_sort(order.begin(), order.end(), [&](Index x, Index y) {
+      return pairs[static_cast<std::size_t>(x)].second < pairs[static_cast<std::size_t>(y)].second;
+    });
+  std::vector<double> hops(static_cast<std::size_t>(num)), dist(hops.size());
+  std::vector<char> keep(hops.size(), 0);
+  parallel_for_chunks(num, kChunk, [&](Index, Index b, Index e) {
+    for (Index j = b; j < e; ++j) {
+      const auto i = static_cast<std::size_t>(order[static_cast<std::size_t>(j)]);
+      const auto [u, v] = pairs[i];
       const auto h = paths.hops(u, v);
       if (h == ShortestPaths<Hop>::kUnreachable) continue;
       const double d = static_cast<double>(oracle(node_states.col(u), node_states.col(v)));
       GOFRESH_EXPECTS(std::isfinite(d), cat("graph_quality: the oracle distance of nodes ", u,
                                             " and ", v, " is ", d));
-      const auto i = static_cast<std::size_t>(k);
       hops[i] = static_cast<double>(h);
       dist[i] = d;
       keep[i] = 1;
@@ -153,14 +165,16 @@ template <class Hop, class S, class Oracle>
   dist.resize(m);
   q.pairs = static_cast<Index>(m);
   if (m >= 2) q.rank_correlation = spearman(hops, dist);
-  // Edges: every pair one hop apart (all of them, sampled or not).
+  // Edges: every pair one hop apart (all of them, sampled or not), by head, so that paths on
+  // demand compute each head's column once.
   std::vector<std::int64_t> edges(static_cast<std::size_t>(n), 0), far(edges.size(), 0);
   std::vector<double> longest(edges.size(), 0);
-  parallel_for(n, [&](Index a) {
-    const auto u = static_cast<Vertex>(a);
-    const auto i = static_cast<std::size_t>(a);
-    for (Vertex v = 0; v < n; ++v) {
-      if (v == u || paths.hops(u, v) != 1) continue;
+  parallel_for(n, [&](Index b) {
+    const auto v = static_cast<Vertex>(b);
+    const auto i = static_cast<std::size_t>(b);
+    const auto to_v = paths.column(v);
+    for (Vertex u = 0; u < n; ++u) {
+      if (v == u || to_v->hops[static_cast<std::size_t>(u)] != 1) continue;
       ++edges[i];
       const double d = static_cast<double>(oracle(node_states.col(u), node_states.col(v)));
       longest[i] = std::max(longest[i], d);

@@ -28,9 +28,9 @@ struct MemoryNode {
 };
 
 /// For each edge the dataset transitions that created it, sorted. Edges are numbered in the
-/// storage's order (tail u ascending, then heads as out_edges(u) lists them, which the
-/// GraphStorage concept makes increasing), which is CSRGraph's edge index. Edges added to make
-/// the graph strongly connected have none.
+/// storage's order (tail u ascending, then heads as out_edges(u) lists them; on CSRGraph,
+/// whose heads are increasing, this is its edge index). Edges added to make the graph strongly
+/// connected have none.
 struct EdgeProvenance {
   std::vector<std::int64_t> offsets{0};  ///< num_edges + 1 entries
   std::vector<std::int64_t> transitions;
@@ -66,7 +66,7 @@ struct GraphBuildStats {
 ///
 /// d_g(s, g) = hops(NN_out(s), NN_in(g)): the graph distance from a dataset state s to a
 /// dataset state g goes from the node reachable from s to the node from which g is reachable.
-template <GraphStorage Storage = CSRGraph>
+template <MemoryGraphStorage Storage = CSRGraph>
 struct BasicReachabilityGraph {
   using Hop = std::uint16_t;
   using storage_type = Storage;
@@ -93,8 +93,8 @@ struct BasicReachabilityGraph {
   [[nodiscard]] std::int64_t num_edges() const noexcept { return graph.num_edges(); }
   /// Node v's payload (its dataset state, observation and embedding).
   [[nodiscard]] const MemoryNode& node(Vertex v) const { return graph.node(v); }
-  /// The heads of u's edges, increasing.
-  [[nodiscard]] std::span<const Vertex> out_edges(Vertex u) const { return graph.out_edges(u); }
+  /// The heads of u's edges, as the storage lists them (increasing on CSRGraph).
+  [[nodiscard]] decltype(auto) out_edges(Vertex u) const { return graph.out_edges(u); }
 
   /// Graph distance (hops) from dataset state s to dataset state g.
   [[nodiscard]] Hop graph_distance(Index s, Index g) const {
@@ -102,15 +102,18 @@ struct BasicReachabilityGraph {
   }
 
   /// Number the storage gives edge u -> v (see EdgeProvenance), or -1 if there is none.
-  /// O(1) on CSRGraph, O(log out-degree of u) on other storages.
+  /// O(log out-degree of u) on CSRGraph, O(out-degree of u) on other storages.
   [[nodiscard]] std::int64_t edge_number(Vertex u, Vertex v) const {
     if constexpr (requires { graph.topology().edge_index(u, v); }) {
       return graph.topology().edge_index(u, v);
     } else {
-      const auto heads = graph.out_edges(u);
-      const auto it = std::lower_bound(heads.begin(), heads.end(), v);
-      if (it == heads.end() || *it != v) return -1;
-      return provenance.first_edge[static_cast<std::size_t>(u)] + (it - heads.begin());
+      std::int64_t position = 0;
+      for (const auto head : graph.out_edges(u)) {
+        if (static_cast<Vertex>(head) == v)
+          return provenance.first_edge[static_cast<std::size_t>(u)] + position;
+        ++position;
+      }
+      return -1;
     }
   }
 

@@ -66,7 +66,7 @@ void for_each_field(const GoFreshConfig& c, F&& f) {
 /// d_g = hops(p_j+1, NN_in(g)): the path node's distance, not that of the chosen transition's
 /// own next state, as the reference does. The RNet term is computed for all slots at once in
 /// finish(). The graph terms are stored unscaled until then.
-template <ReachabilityModel M, GraphStorage Storage = CSRGraph>
+template <ReachabilityModel M, MemoryGraphStorage Storage = CSRGraph>
 class GoFreshRelabeler {
  public:
   using S = typename M::scalar_type;
