@@ -130,6 +130,15 @@ if(GOFRESH_BUILD_TESTS)
           RESOURCE_LOCK ${program}_pipeline PASS_REGULAR_EXPRESSION "${_${program}_output}")
       endforeach()
     endforeach()
+    # The pictures of a PointMaze run: the memory over the maze's walls, and one planned episode
+    # for each of the 5 tasks with the 5 goals.
+    add_test(NAME example_pointmaze_pictures COMMAND sh -c
+      "grep -q 'graph memory: [0-9]* nodes' graph.svg && grep -q \"fill='#555'\" graph.svg && \
+       grep -q 'task 5: ' gofresh/planner.svg && \
+       test $(grep -o 'stroke=.red.' gofresh/planner.svg | wc -l) -eq 5"
+      WORKING_DIRECTORY ${_work}/pointmaze_pipeline)
+    set_tests_properties(example_pointmaze_pictures PROPERTIES
+      DEPENDS example_pointmaze_tiny_gofresh RESOURCE_LOCK pointmaze_pipeline)
     # The large maze on random data; OGBench's own layout read with --data in the teleport maze.
     add_test(NAME example_pointmaze_tiny_large_random COMMAND pointmaze --preset tiny
       --set data.layout=large --set data.collection=random --out ${_work}/pointmaze_large)

@@ -15,15 +15,20 @@
 // eval.tasks.<task>).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <filesystem>
 #include <gofresh/envs/mujoco/point_maze.hpp>
 #include <memory>
 
+#include "harness/maze_pictures.hpp"
 #include "harness/program.hpp"
 #include "pointmaze_presets.hpp"
 
 namespace {
 
+namespace fs = std::filesystem;
 using gofresh::Index;
 using gofresh::mujoco::MazeCell;
 using gofresh::mujoco::PointMazeLayout;
@@ -52,6 +57,90 @@ json graph_quality(const gofresh::ReachabilityGraph& graph, const gofresh::Episo
   json j = gofresh::examples::graph_quality_json(q, kFar);
   gofresh::examples::print_graph_quality("pointmaze", j);
   return j;
+}
+
+// The maze's wall cells; the heatmap's free space is every free cell.
+gofresh::examples::MazeCanvas canvas_of(const std::shared_ptr<const PointMazeLayout>& layout) {
+  const double half = PointMazeLayout::kUnit / 2;
+  gofresh::examples::MazeCanvas c;
+  c.x0 = c.y0 = -PointMazeLayout::kOffset - half;
+  c.width = PointMazeLayout::kUnit * layout->cols();
+  c.height = PointMazeLayout::kUnit * layout->rows();
+  c.pixels = 12.0;
+  for (int i = 0; i < layout->rows(); ++i)
+    for (int j = 0; j < layout->cols(); ++j)
+      if (layout->wall(i, j)) {
+        const auto [x, y] = PointMazeLayout::xy({i, j});
+        c.walls.push_back({x - half, y - half, PointMazeLayout::kUnit, PointMazeLayout::kUnit});
+      }
+  c.free = [layout](double x, double y) { return !layout->wall(PointMazeLayout::cell_of(x, y)); };
+  return c;
+}
+
+constexpr std::array<const char*, 5> kTaskColour = {"#1f77b4", "#2ca02c", "#ff7f0e", "#d62728",
+                                                    "#9467bd"};
+
+// The memory over the maze, nodes coloured by their cell's hops from task 1's start (dark near,
+// bright far), so that a node whose colour jumps against its neighbours' sits across a wall.
+void pictures(const std::shared_ptr<const PointMazeLayout>& layout, const fs::path& out,
+              const gofresh::ReachabilityGraph& graph, json& results) {
+  const MazeCell start = layout->tasks().front().init;
+  int far = 1;
+  for (int i = 0; i < layout->rows(); ++i)
+    for (int j = 0; j < layout->cols(); ++j) far = std::max(far, layout->hops(start, {i, j}));
+  gofresh::examples::draw_graph_svg(
+      out / "graph.svg", graph, canvas_of(layout), [&](const gofresh::Vector<float>& o) {
+        const int h = layout->hops(start, PointMazeLayout::cell_of(o(0), o(1)));
+        return h < 0 ? std::string("#000")
+                     : gofresh::examples::detail::colour(static_cast<double>(h) / far);
+      });
+  results["graph"]["pictures"] = {"graph.svg"};
+}
+
+// One planned episode per task (start and goal noise drawn from a fixed seed), up to success or
+// the step limit: the path driven and the waypoints (DIR/<method>/planner.svg).
+void planner_pictures(const std::shared_ptr<const PointMazeLayout>& layout,
+                      const gofresh::mujoco::PointMazeType type, const fs::path& dir,
+                      const gofresh::GraphPlanner<gofresh::FoldedRNet<float>>& planner,
+                      const gofresh::examples::BatchPolicy& policy, json& results) {
+  std::vector<gofresh::examples::EpisodeTrace> traces;
+  std::vector<gofresh::envs::Point2> goals;
+  const auto tasks = static_cast<Index>(layout->tasks().size());
+  for (Index task = 0; task < tasks; ++task) {
+    gofresh::mujoco::PointMazeGoalEnv env(type);
+    gofresh::Rng rng(7);
+    env.reset(rng, task);
+    auto ep = planner.start(env.goal_observation());
+    gofresh::examples::EpisodeTrace trace{
+        gofresh::cat("task ", task + 1), kTaskColour[static_cast<std::size_t>(task % 5)], {}, {}};
+    gofresh::Vertex last = -1;
+    Index t = 0;
+    for (; t < env.max_steps() && !env.success(); ++t) {
+      // The point's position (after any teleport, where the next step starts).
+      const auto [x, y] = env.maze().xy();
+      trace.path.push_back({x, y});
+      const gofresh::Vector<float> obs = env.observation();
+      const gofresh::Vector<float> target = planner.goal_for(ep, obs);
+      if (ep.waypoint >= 0 && ep.waypoint != last) {
+        const auto& w = planner.graph().node(ep.waypoint).observation;
+        trace.waypoints.push_back({w(0), w(1)});
+        last = ep.waypoint;
+      }
+      env.step(gofresh::Vector<float>(
+          policy(gofresh::Matrix<float>(obs), gofresh::Matrix<float>(target)).col(0)));
+    }
+    const auto [x, y] = env.maze().xy();
+    trace.path.push_back({x, y});
+    trace.label += env.success()
+                       ? gofresh::cat(": reached in ", t, " steps")
+                       : gofresh::cat(": final distance ",
+                                      gofresh::examples::detail::significant(env.distance()));
+    traces.push_back(std::move(trace));
+    goals.push_back({env.goal_xy()[0], env.goal_xy()[1]});
+  }
+  gofresh::examples::draw_episodes_svg(dir / "planner.svg", "one planned episode per task",
+                                       canvas_of(layout), goals, traces);
+  results["planner_pictures"] = {"planner.svg"};
 }
 
 void report(const json& results) {
@@ -108,10 +197,10 @@ int main(int argc, char** argv) {
           },
       .oracle_distance = {},
       .graph_quality = {},
-      .planner_pictures = {},
+      .planner_pictures = {},  // bound to the run's maze below
       .pictures = {},
       .report = report,
-      // The oracle and the graph quality measure in the run's maze.
+      // The oracle, the graph quality and the pictures are of the run's maze.
       .bind_config =
           [](gofresh::examples::EnvironmentSpec<gofresh::mujoco::PointMazeGoalEnv>& s,
              const gofresh::examples::RunConfig& c) {
@@ -125,6 +214,16 @@ int main(int argc, char** argv) {
                                        const gofresh::EpisodeDataset& data) {
               return graph_quality(graph, data, *layout);
             };
+            s.pictures = [layout](const fs::path& out, const gofresh::ReachabilityGraph& graph,
+                                  const gofresh::FoldedRNet<float>&,
+                                  json& results) { pictures(layout, out, graph, results); };
+            s.planner_pictures =
+                [layout, type = gofresh::mujoco::parse_point_maze(c.data.layout)](
+                    const fs::path& dir,
+                    const gofresh::GraphPlanner<gofresh::FoldedRNet<float>>& planner,
+                    const gofresh::examples::BatchPolicy& policy, json& results) {
+                  planner_pictures(layout, type, dir, planner, policy, results);
+                };
           }};
   return gofresh::examples::pipeline_main(argc, argv, "GO-FRESH on OGBench's PointMaze",
                                           "evaluation: OGBench's 5 tasks of the maze (data.layout)",
