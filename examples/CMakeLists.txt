@@ -130,6 +130,17 @@ if(GOFRESH_BUILD_TESTS)
           RESOURCE_LOCK ${program}_pipeline PASS_REGULAR_EXPRESSION "${_${program}_output}")
       endforeach()
     endforeach()
+    # Every shipped sweep file plans with its program (a dry run starts no job).
+    file(GLOB _sweep_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/*.json)
+    foreach(_sweep ${_sweep_files})
+      get_filename_component(_sweep_name ${_sweep} NAME_WE)
+      string(REGEX REPLACE "_.*" "" _sweep_program ${_sweep_name})
+      add_test(NAME example_sweep_plans_${_sweep_name}
+        COMMAND ${_sweep_program} sweep ${_sweep} --out ${_work}/sweep_plans/${_sweep_name}
+          --launcher slurm --dry-run)
+      set_tests_properties(example_sweep_plans_${_sweep_name} PROPERTIES
+        PASS_REGULAR_EXPRESSION "[0-9]+ jobs in")
+    endforeach()
     # The pictures of a PointMaze run: the memory over the maze's walls, and one planned episode
     # for each of the 5 tasks with the 5 goals.
     add_test(NAME example_pointmaze_pictures COMMAND sh -c
