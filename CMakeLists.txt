@@ -64,6 +64,24 @@ if(NOT GOFRESH_WITH_MUJOCO STREQUAL "OFF")
     target_compile_definitions(gofresh_mujoco INTERFACE GOFRESH_HAS_MUJOCO=1)
   endif()
 endif()
+# --- gofresh::precompiled: the float pipeline's heaviest templates, compiled once (optional) --
+# Linked in place of gofresh::gofresh, it defines GOFRESH_PRECOMPILED, and gofresh.hpp then
+# declares those templates extern (include/gofresh/precompiled.hpp lists them). Its one source
+# is generated, so the tree keeps no .cpp outside tests, examples and benchmarks.
+option(GOFRESH_BUILD_PRECOMPILED
+  "Build gofresh::precompiled: the float pipeline's heaviest templates compiled once" ON)
+if(GOFRESH_BUILD_PRECOMPILED)
+  set(_gofresh_precompiled_source ${CMAKE_CURRENT_BINARY_DIR}/gofresh_precompiled.cpp)
+  file(CONFIGURE OUTPUT ${_gofresh_precompiled_source} CONTENT
+    "#define GOFRESH_PRECOMPILE_DEFINITIONS\n#include <gofresh/precompiled.hpp>\n")
+  add_library(gofresh_precompiled STATIC ${_gofresh_precompiled_source})
+  add_library(gofresh::precompiled ALIAS gofresh_precompiled)
+  set_target_properties(gofresh_precompiled PROPERTIES EXPORT_NAME precompiled
+    POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(gofresh_precompiled PUBLIC gofresh)
+  target_compile_definitions(gofresh_precompiled INTERFACE GOFRESH_PRECOMPILED=1)
+endif()
+
 message(STATUS "gofresh ${PROJECT_VERSION}: OpenMP=${OpenMP_CXX_FOUND} MuJoCo=${GOFRESH_HAS_MUJOCO} "
   "native=${GOFRESH_NATIVE}")
 
@@ -97,6 +115,14 @@ if(GOFRESH_BUILD_TESTS OR GOFRESH_BUILD_EXAMPLES OR GOFRESH_BUILD_BENCHMARKS)
       $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
     target_link_options(gofresh_dev INTERFACE -fsanitize=address,undefined)
   endif()
+  # The same library for gofresh's own programs, compiled with their flags. Its users get the
+  # extern declarations first thing in every unit (-include), whatever the unit includes.
+  if(GOFRESH_BUILD_PRECOMPILED)
+    add_library(gofresh_precompiled_dev STATIC ${_gofresh_precompiled_source})
+    target_link_libraries(gofresh_precompiled_dev PUBLIC gofresh_dev)
+    target_compile_definitions(gofresh_precompiled_dev INTERFACE GOFRESH_PRECOMPILED=1)
+    target_compile_options(gofresh_precompiled_dev INTERFACE -include gofresh/precompiled.hpp)
+  endif()
 endif()
 
 # ctest -j runs several multi-threaded tests on the same cores: spinning OpenMP barriers would
@@ -128,6 +154,9 @@ endif()
 if(GOFRESH_INSTALL)
   install(DIRECTORY include/gofresh DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS gofresh EXPORT gofreshTargets)
+  if(GOFRESH_BUILD_PRECOMPILED)
+    install(TARGETS gofresh_precompiled EXPORT gofreshTargets)
+  endif()
   set(_cmake_dir ${CMAKE_INSTALL_DATADIR}/cmake/gofresh)
   install(EXPORT gofreshTargets NAMESPACE gofresh:: DESTINATION ${_cmake_dir})
   if(GOFRESH_HAS_MUJOCO)

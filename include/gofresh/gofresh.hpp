@@ -79,3 +79,9 @@
 #include "gofresh/rl/offline_trainer.hpp"
 #include "gofresh/rl/sac.hpp"
 #include "gofresh/rl/tanh_gaussian.hpp"
+
+// Linked with gofresh::precompiled (which defines GOFRESH_PRECOMPILED), the float pipeline's
+// heaviest templates come compiled from the library.
+#if defined(GOFRESH_PRECOMPILED)
+#include "gofresh/precompiled.hpp"
+#endif
