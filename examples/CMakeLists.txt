@@ -324,6 +324,8 @@ if(GOFRESH_BUILD_TESTS)
   # Files and failures: nothing silently wrong, nothing lost (README.md, "Files and failures").
   add_test(NAME example_umaze_edited_goals COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:umaze>
     -DWORK=${_work}/edited_goals -P ${PROJECT_SOURCE_DIR}/tests/support/edited_goals.cmake)
+  add_test(NAME example_umaze_older_results COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:umaze>
+    -DWORK=${_work}/older_results -P ${PROJECT_SOURCE_DIR}/tests/support/older_results.cmake)
   add_test(NAME example_umaze_eval_only_writes_nothing COMMAND ${CMAKE_COMMAND}
     -DPROGRAM=$<TARGET_FILE:umaze> -DWORK=${_work}/eval_only_nothing
     -P ${PROJECT_SOURCE_DIR}/tests/support/eval_only_writes_nothing.cmake)

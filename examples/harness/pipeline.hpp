@@ -73,7 +73,15 @@ inline void check_replacement(const fs::path& path, const json& config, const st
       policy == nullptr || !policy->is_object() || !policy->contains("id") ||
       ((*policy)["id"].is_string() && (*policy)["id"].get<std::string>() == id);
   if (before == config && same_policy) return;
-  std::string which = differences_text(before, config, "config");
+  // A file of an earlier version lacks the settings added since: they had their defaults then.
+  json filled = before;
+  try {
+    filled = to_json(from_json<RunConfig>(before, path.string()));
+  } catch (const std::invalid_argument&) {
+    // not a config this version reads: compared as it is
+  }
+  if (filled == config && same_policy) return;
+  std::string which = differences_text(filled, config, "config");
   if (which.empty()) which = "the trained policy (policy.id)";
   throw std::invalid_argument(cat(path.string(), " holds the results of other settings (", which,
                                   "); choose another --out, or add --overwrite to replace them"));
