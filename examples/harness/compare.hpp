@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -84,8 +85,12 @@ inline double number_at(const nlohmann::json& j, const std::string& path, const 
 /// --eval-only file of the same goals, or a file given twice), with a note on stderr.
 /// @throws IoError naming a file without evaluation results or with an entry that is not a
 /// number.
-inline std::vector<MethodSummary> summarize_results(const std::vector<std::string>& files,
-                                                    const std::string& groups_key) {
+/// `normalize_config` (optional) rewrites each file's config before its settings are compared,
+/// e.g. with_defaults, so that files of an earlier version, which lack the settings added
+/// since, are not told apart by them.
+inline std::vector<MethodSummary> summarize_results(
+    const std::vector<std::string>& files, const std::string& groups_key,
+    const std::function<nlohmann::json(const nlohmann::json&)>& normalize_config = {}) {
   struct Evaluation {
     const nlohmann::json* run;
     nlohmann::json eval;
@@ -108,6 +113,11 @@ inline std::vector<MethodSummary> summarize_results(const std::vector<std::strin
     if (!j.contains("config") || !j["config"].is_object() || !j["config"].contains("seed") ||
         !j["config"]["seed"].is_number_unsigned())
       throw IoError(cat(file, ": 'config.seed' is missing or not a non-negative integer"));
+    if (normalize_config) {
+      const auto seed = j["config"]["seed"];
+      j["config"] = normalize_config(j["config"]);
+      j["config"]["seed"] = seed;
+    }
     runs.push_back(std::move(j));
   }
   std::vector<Evaluation> evals;

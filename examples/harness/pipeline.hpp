@@ -74,12 +74,7 @@ inline void check_replacement(const fs::path& path, const json& config, const st
       ((*policy)["id"].is_string() && (*policy)["id"].get<std::string>() == id);
   if (before == config && same_policy) return;
   // A file of an earlier version lacks the settings added since: they had their defaults then.
-  json filled = before;
-  try {
-    filled = to_json(from_json<RunConfig>(before, path.string()));
-  } catch (const std::invalid_argument&) {
-    // not a config this version reads: compared as it is
-  }
+  const json filled = with_defaults(before);
   if (filled == config && same_policy) return;
   std::string which = differences_text(filled, config, "config");
   if (which.empty()) which = "the trained policy (policy.id)";

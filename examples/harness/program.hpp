@@ -126,7 +126,7 @@ inline void add_program_options(CLI::App& app, ProgramOptions& o, const Presets&
 /// Prints the table of `files` and draws it when asked (the `compare` subcommand).
 template <GoalEnvironment E>
 int run_compare(const EnvironmentSpec<E>& spec, const ProgramOptions& o) {
-  const auto summaries = summarize_results(o.compare_files, spec.groups_key);
+  const auto summaries = summarize_results(o.compare_files, spec.groups_key, with_defaults);
   const std::string table = results_table(summaries, spec.group_label);
   std::printf("%s", table.c_str());
   if (!o.table.empty()) write_file_atomic(o.table, table);

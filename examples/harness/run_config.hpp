@@ -368,6 +368,16 @@ T from_json(const nlohmann::json& j, const std::string& where) {
   return c;
 }
 
+/// A recorded config (a results.json's) with the settings added since its version at their
+/// defaults, which they had then; unchanged where this version cannot read it.
+inline nlohmann::json with_defaults(const nlohmann::json& config) {
+  try {
+    return to_json(from_json<RunConfig>(config, "config"));
+  } catch (const std::invalid_argument&) {
+    return config;
+  }
+}
+
 /// Checks the settings that do not depend on the data: every library config's own checks, and
 /// the run's choices.
 /// @throws std::invalid_argument naming the setting.
