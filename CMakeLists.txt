@@ -80,6 +80,10 @@ if(GOFRESH_BUILD_PRECOMPILED)
     POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(gofresh_precompiled PUBLIC gofresh)
   target_compile_definitions(gofresh_precompiled INTERFACE GOFRESH_PRECOMPILED=1)
+  # Added as a subdirectory, it is built only for the targets that link it.
+  if(NOT PROJECT_IS_TOP_LEVEL AND NOT GOFRESH_INSTALL)
+    set_target_properties(gofresh_precompiled PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
 endif()
 
 message(STATUS "gofresh ${PROJECT_VERSION}: OpenMP=${OpenMP_CXX_FOUND} MuJoCo=${GOFRESH_HAS_MUJOCO} "
