@@ -110,14 +110,10 @@ inline std::vector<MethodSummary> summarize_results(
       throw IoError(cat(file, ": no 'eval' results (was the policy stage run?)"));
     if (!j["policy"].contains("method") || !j["policy"]["method"].is_string())
       throw IoError(cat(file, ": 'policy.method' is missing or not a string"));
+    if (normalize_config && j.contains("config")) j["config"] = normalize_config(j["config"]);
     if (!j.contains("config") || !j["config"].is_object() || !j["config"].contains("seed") ||
         !j["config"]["seed"].is_number_unsigned())
       throw IoError(cat(file, ": 'config.seed' is missing or not a non-negative integer"));
-    if (normalize_config) {
-      const auto seed = j["config"]["seed"];
-      j["config"] = normalize_config(j["config"]);
-      j["config"]["seed"] = seed;
-    }
     runs.push_back(std::move(j));
   }
   std::vector<Evaluation> evals;

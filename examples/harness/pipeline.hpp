@@ -72,7 +72,6 @@ inline void check_replacement(const fs::path& path, const json& config, const st
   const bool same_policy =
       policy == nullptr || !policy->is_object() || !policy->contains("id") ||
       ((*policy)["id"].is_string() && (*policy)["id"].get<std::string>() == id);
-  if (before == config && same_policy) return;
   // A file of an earlier version lacks the settings added since: they had their defaults then.
   const json filled = with_defaults(before);
   if (filled == config && same_policy) return;

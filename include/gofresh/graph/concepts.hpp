@@ -37,10 +37,10 @@ using vertex_id_t = typename detail::vertex_id<G>::type;
 /// std::set, a std::list, a view computed on the fly (an implicit graph), or a container by
 /// value. Semantic requirements: vertices are the dense ids 0..num_vertices()-1 of type
 /// vertex_id_t<G>; `out_edges(u)` lists the distinct heads v of the edges u -> v, in an order
-/// that is the same at every call (not necessarily increasing: the library's algorithms break
-/// ties by the smallest id, so their results do not depend on it); `num_edges()` is the total
-/// number of such edges; `has_edge(u, v)` agrees with `out_edges`. All of these are const and
-/// may be called from several threads at once.
+/// that is the same at every call (not necessarily increasing: the library's results do not
+/// depend on it, as its algorithms search a sorted CSR copy or break ties by the smallest id);
+/// `num_edges()` is the total number of such edges; `has_edge(u, v)` agrees with `out_edges`. All
+/// of these are const and may be called from several threads at once.
 template <class G>
 concept GraphStorage = std::integral<vertex_id_t<G>> && requires(const G& g, vertex_id_t<G> u) {
   { g.num_vertices() } -> std::convertible_to<vertex_id_t<G>>;

@@ -199,12 +199,17 @@ requires std::constructible_from<Storage, const CSRGraph&>
   for (const auto* nn : {&g.nn_out, &g.nn_in})
     for (const Vertex v : *nn)
       if (v < 0 || v >= n) in.fail("nearest nodes", cat("vertex ", v, " out of range"));
-  const auto storage = archive.version >= 4 ? in.read<std::uint8_t>("path_storage")
-                                            : static_cast<std::uint8_t>(PathStorage::kAllPairs);
-  if (storage > static_cast<std::uint8_t>(PathStorage::kOnDemand))
-    in.fail("path_storage", cat("unknown value ", int{storage}));
+  // An enum stored as a byte, checked against its last value.
+  auto read_enum = [&]<class Enum>(std::string_view field, Enum last) {
+    const auto value = in.read<std::uint8_t>(field);
+    if (value > static_cast<std::uint8_t>(last)) in.fail(field, cat("unknown value ", int{value}));
+    return static_cast<Enum>(value);
+  };
+  const PathStorage storage = archive.version >= 4
+                                  ? read_enum("path_storage", PathStorage::kOnDemand)
+                                  : PathStorage::kAllPairs;
   const auto cached = archive.version >= 4 ? in.read<std::int64_t>("cached_targets") : 0;
-  if (storage == static_cast<std::uint8_t>(PathStorage::kAllPairs)) {
+  if (storage == PathStorage::kAllPairs) {
     if (n >= ShortestPaths<Hop>::kUnreachable)
       in.fail("num_nodes", cat(n, " nodes are too many for an all-pairs table"));
     std::vector<Hop> hops;
@@ -231,10 +236,7 @@ requires std::constructible_from<Storage, const CSRGraph&>
   if (archive.version >= 3 && in.read<std::uint8_t>("built_with") != 0) {
     GraphBuilderConfig c;
     c.capacity = in.read<std::int64_t>("built_with.capacity");
-    const auto overflow = in.read<std::uint8_t>("built_with.overflow");
-    if (overflow > static_cast<std::uint8_t>(NodeOverflow::kStop))
-      in.fail("built_with.overflow", cat("unknown value ", int{overflow}));
-    c.overflow = static_cast<NodeOverflow>(overflow);
+    c.overflow = read_enum("built_with.overflow", NodeOverflow::kStop);
     c.node_ratio = in.read<double>("built_with.node_ratio");
     c.edge_ratio = in.read<double>("built_with.edge_ratio");
     c.threshold = in.read<double>("built_with.threshold");
@@ -243,10 +245,7 @@ requires std::constructible_from<Storage, const CSRGraph&>
     c.trajectory_consistent = in.read<std::uint8_t>("built_with.trajectory_consistent") != 0;
     c.seed = in.read<std::uint64_t>("built_with.seed");
     if (archive.version >= 4) {
-      const auto paths = in.read<std::uint8_t>("built_with.paths");
-      if (paths > static_cast<std::uint8_t>(PathStorage::kOnDemand))
-        in.fail("built_with.paths", cat("unknown value ", int{paths}));
-      c.paths = static_cast<PathStorage>(paths);
+      c.paths = read_enum("built_with.paths", PathStorage::kOnDemand);
       c.cached_targets = in.read<std::int64_t>("built_with.cached_targets");
     }
     try {

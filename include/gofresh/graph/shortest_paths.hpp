@@ -4,12 +4,12 @@
 /// bounded cache, for memories too large for a table.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <list>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -244,27 +244,9 @@ class ShortestPaths {
   // next hops, with paths_to_reversed's rule for ties.
   static void fill_column(const CSRGraph& reverse, Vertex target, Hop* hops, Vertex* next) {
     const auto n = static_cast<std::size_t>(reverse.num_vertices());
-    std::fill(hops, hops + n, kUnreachable);
-    std::fill(next, next + n, Vertex{-1});
-    std::vector<Vertex> queue;
-    queue.reserve(n);
-    queue.push_back(target);
-    hops[target] = 0;
-    next[target] = target;
-    for (std::size_t q = 0; q < queue.size(); ++q) {
-      const Vertex v = queue[q];
-      const auto d = static_cast<std::uint32_t>(hops[v]) + 1;
-      const auto out = reverse.out_edges(v);
-      if (d >= kUnreachable && !out.empty())
-        throw std::overflow_error(cat("ShortestPaths: a path of ", d, " hops or more to vertex ",
-                                      target, " does not fit this hop type; use a wider one"));
-      for (const Vertex u : out) {
-        if (hops[u] != kUnreachable) continue;
-        hops[u] = static_cast<Hop>(d);
-        next[u] = v;
-        queue.push_back(u);
-      }
-    }
+    detail::breadth_first_into<Vertex, false>(
+        target, [&](Vertex v) { return reverse.out_edges(v); }, std::span(hops, n),
+        std::span(next, n));
   }
 
   void require_table(const char* what) const {

@@ -11,6 +11,8 @@
 #include <functional>
 #include <limits>
 #include <queue>
+#include <span>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -62,38 +64,51 @@ struct PathTree {
 
 namespace detail {
 
-// Breadth-first search over `heads_of` (out-edges from the root, or in-edges to it): the first
-// time a vertex is met fixes its distance and step; with kSmallestStep, later meetings at the
-// same distance keep the smallest step (for heads in a storage's own order; on a sorted CSR
-// the first meeting is already independent of any storage, and the check costs time).
+// Breadth-first search over `heads_of` (out-edges from the root, or in-edges to it), written
+// into `distance` (the largest Dist where there is no path) and `step`: the first time a vertex
+// is met fixes its distance and step; with kSmallestStep, later meetings at the same distance
+// keep the smallest step (for heads in a storage's own order; on a sorted CSR the first meeting
+// is already independent of any storage, and the check costs time).
+// @throws std::overflow_error for a distance that Dist cannot hold.
+template <std::integral Id, bool kSmallestStep, class Dist, class Heads>
+void breadth_first_into(Id root, Heads&& heads_of, std::span<Dist> distance, std::span<Id> step) {
+  constexpr Dist kNone = std::numeric_limits<Dist>::max();
+  std::fill(distance.begin(), distance.end(), kNone);
+  std::fill(step.begin(), step.end(), Id{-1});
+  std::vector<Id> queue;
+  queue.reserve(distance.size());
+  queue.push_back(root);
+  distance[static_cast<std::size_t>(root)] = 0;
+  step[static_cast<std::size_t>(root)] = root;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const Id v = queue[q];
+    const auto d = static_cast<std::uint64_t>(distance[static_cast<std::size_t>(v)]) + 1;
+    for (const auto head : heads_of(v)) {
+      const auto u = static_cast<std::size_t>(static_cast<Id>(head));
+      if (distance[u] == kNone) {
+        if (d >= kNone)
+          throw std::overflow_error(cat("shortest paths: a path of ", d, " hops to or from vertex ",
+                                        root, " does not fit this hop type; use a wider one"));
+        distance[u] = static_cast<Dist>(d);
+        step[u] = v;
+        queue.push_back(static_cast<Id>(head));
+      } else if constexpr (kSmallestStep) {
+        if (distance[u] == d && v < step[u]) step[u] = v;
+      }
+    }
+  }
+}
+
 template <std::integral Id, bool kSmallestStep, class Heads>
 [[nodiscard]] PathTree<Id> breadth_first(Id n, Id root, PathDirection direction, Heads&& heads_of) {
   GOFRESH_EXPECTS(root >= 0 && root < n,
                   cat("shortest paths: vertex ", root, " outside [0, ", n, ")"));
-  using Tree = PathTree<Id>;
-  Tree t;
+  PathTree<Id> t;
   t.root = root;
   t.direction = direction;
-  t.distance.assign(static_cast<std::size_t>(n), Tree::kUnreachable);
-  t.step.assign(static_cast<std::size_t>(n), Id{-1});
-  std::vector<Id> queue;
-  queue.push_back(root);
-  t.distance[static_cast<std::size_t>(root)] = 0;
-  t.step[static_cast<std::size_t>(root)] = root;
-  for (std::size_t q = 0; q < queue.size(); ++q) {
-    const Id v = queue[q];
-    const std::uint32_t d = t.distance[static_cast<std::size_t>(v)] + 1;
-    for (const auto head : heads_of(v)) {
-      const auto u = static_cast<std::size_t>(static_cast<Id>(head));
-      if (t.distance[u] == Tree::kUnreachable) {
-        t.distance[u] = d;
-        t.step[u] = v;
-        queue.push_back(static_cast<Id>(head));
-      } else if (kSmallestStep && t.distance[u] == d && v < t.step[u]) {
-        t.step[u] = v;
-      }
-    }
-  }
+  t.distance.resize(static_cast<std::size_t>(n));
+  t.step.resize(static_cast<std::size_t>(n));
+  breadth_first_into<Id, kSmallestStep>(root, heads_of, std::span(t.distance), std::span(t.step));
   return t;
 }
 
