@@ -20,8 +20,7 @@ endfunction()
 
 gofresh_add_example(quickstart quickstart.cpp)
 gofresh_add_example(gofresh_minimal gofresh_minimal.cpp)
-# The small examples include gofresh.hpp; with the precompiled library they compile in about
-# half the time.
+# The small examples include gofresh.hpp; they link the precompiled library (below).
 
 gofresh_add_example(generate_dataset generate_dataset.cpp)
 if(GOFRESH_HAS_MUJOCO)
@@ -424,8 +423,8 @@ if(GOFRESH_BUILD_TESTS)
   gofresh_passive_omp_waits()
 endif()
 
-# Linked with the precompiled library, the programs compile in half (the small examples) to
-# two thirds (the pipelines) of the time, with the same results.
+# Linked with the precompiled library, the programs compile faster with the same results
+# (README.md, "Using it").
 if(TARGET gofresh_precompiled_dev)
   foreach(example quickstart gofresh_minimal own_environment memory_files plan_with_memory
       custom_storage umaze pusher walker pointmaze)

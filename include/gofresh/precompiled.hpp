@@ -2,8 +2,11 @@
 /// The float pipeline's heaviest templates, compiled once in the optional library
 /// gofresh::precompiled. Link that target in place of gofresh::gofresh and every translation
 /// unit that includes gofresh.hpp (or this header) declares them `extern template` and leaves
-/// their code to the library: a unit with the whole pipeline then compiles in about half the
-/// time and three quarters of the memory (README.md, "Using it"). The code is the same; only
+/// their code to the library: a unit with the whole pipeline then compiles in a fraction of the
+/// time and memory (README.md, "Using it", has the measurements). What a unit calls on these
+/// classes must be defined out of the class to be left out in full: an in-class member is inline,
+/// and the compiler instantiates it (for inlining) before it drops it, so the heavy entry points
+/// (SAC::update, the trainer's epoch) are defined out of their classes. The code is the same; only
 /// where it is compiled changes, with the library's flags (build it with yours, e.g.
 /// -march=native, for the same speed).
 #pragma once

@@ -123,29 +123,7 @@ class OfflineTrainer {
   /// @throws TrainingDiverged when the epoch's losses are not finite (the epoch is not counted).
   template <class Evaluate>
   EpochReport run_epoch(Evaluate&& evaluate) {
-    GOFRESH_EXPECTS(!done(), cat("OfflineTrainer: all ", config_.epochs, " epochs have run"));
-    EpochReport report;
-    report.epoch = epoch_;
-    const Rng base(config_.seed);
-    auto start = std::chrono::steady_clock::now();
-    Rng fill_rng = base.split(2 * static_cast<std::uint64_t>(epoch_));
-    fill(*relabeler_, *buffer_, fill_rng);
-    report.seconds_fill = seconds_since(start);
-
-    start = std::chrono::steady_clock::now();
-    Rng batch_rng = base.split(2 * static_cast<std::uint64_t>(epoch_) + 1);
-    for (Index u = 0; u < config_.updates_per_epoch; ++u) {
-      buffer_->sample(batch_rng, config_.batch_size, batch_);
-      report.mean += agent_->update(batch_);
-    }
-    report.mean /= static_cast<double>(config_.updates_per_epoch);
-    report.seconds_updates = seconds_since(start);
-    const SACMetrics& m = report.mean;
-    if (!std::isfinite(m.critic_loss) || !std::isfinite(m.actor_loss) || !std::isfinite(m.q_mean) ||
-        !std::isfinite(m.alpha))
-      throw TrainingDiverged(cat("OfflineTrainer: the SAC updates of epoch ", epoch_,
-                                 " diverged (critic loss ", m.critic_loss, ", actor loss ",
-                                 m.actor_loss, ", mean Q ", m.q_mean, ", alpha ", m.alpha, ")"));
+    EpochReport report = train_epoch();
     if (evaluates(epoch_)) report.eval = evaluate(*agent_);
     ++epoch_;
     return report;
@@ -179,6 +157,8 @@ class OfflineTrainer {
   }
 
  private:
+  EpochReport train_epoch();
+
   Agent* agent_;
   R* relabeler_;
   ReplayBuffer* buffer_;
@@ -186,5 +166,36 @@ class OfflineTrainer {
   Index epoch_ = 0;
   TransitionBatch<S> batch_;
 };
+
+// The epoch's refill and updates: apart from run_epoch, which is a template of the caller's
+// callback, and out of the class, so that a unit that sees gofresh::precompiled's `extern
+// template` leaves them to the library.
+template <OfflineAgent Agent, Relabeler R>
+EpochReport OfflineTrainer<Agent, R>::train_epoch() {
+  GOFRESH_EXPECTS(!done(), cat("OfflineTrainer: all ", config_.epochs, " epochs have run"));
+  EpochReport report;
+  report.epoch = epoch_;
+  const Rng base(config_.seed);
+  auto start = std::chrono::steady_clock::now();
+  Rng fill_rng = base.split(2 * static_cast<std::uint64_t>(epoch_));
+  fill(*relabeler_, *buffer_, fill_rng);
+  report.seconds_fill = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  Rng batch_rng = base.split(2 * static_cast<std::uint64_t>(epoch_) + 1);
+  for (Index u = 0; u < config_.updates_per_epoch; ++u) {
+    buffer_->sample(batch_rng, config_.batch_size, batch_);
+    report.mean += agent_->update(batch_);
+  }
+  report.mean /= static_cast<double>(config_.updates_per_epoch);
+  report.seconds_updates = seconds_since(start);
+  const SACMetrics& m = report.mean;
+  if (!std::isfinite(m.critic_loss) || !std::isfinite(m.actor_loss) || !std::isfinite(m.q_mean) ||
+      !std::isfinite(m.alpha))
+    throw TrainingDiverged(cat("OfflineTrainer: the SAC updates of epoch ", epoch_,
+                               " diverged (critic loss ", m.critic_loss, ", actor loss ",
+                               m.actor_loss, ", mean Q ", m.q_mean, ", alpha ", m.alpha, ")"));
+  return report;
+}
 
 }  // namespace gofresh

@@ -179,35 +179,7 @@ class SAC {
 
   /// One gradient update of critic, actor (and alpha), then the target.
   /// @throws std::invalid_argument if the batch's shapes disagree.
-  SACMetrics update(const TransitionBatch<S>& b) {
-    const ScopedFlushDenormals fp(config_.flush_denormals);
-    const Index n = b.obs.cols();
-    GOFRESH_EXPECTS(n > 0, "SAC::update: empty batch");
-    GOFRESH_EXPECTS(b.next_obs.cols() == n && b.goal.cols() == n && b.action.cols() == n &&
-                        b.reward.cols() == n && b.not_done.cols() == n,
-                    "SAC::update: the batch's fields have different sizes");
-    GOFRESH_EXPECTS(b.action.rows() == actor_.act_dim(),
-                    cat("SAC::update: actions have ", b.action.rows(), " rows, the actor has ",
-                        actor_.act_dim()));
-    SACMetrics m;
-    const auto alpha = static_cast<S>(this->alpha());
-    m.alpha = static_cast<double>(alpha);
-    if constexpr (ChunkedActor<A> && ChunkedCritic<C>)
-      chunked_steps(b, alpha, m);
-    else
-      plain_steps(b, alpha, m);
-
-    // 4. Entropy temperature.
-    if (config_.auto_alpha) {
-      log_alpha_grad_(0, 0) = -static_cast<S>(m.log_prob + target_entropy_);
-      alpha_opt_.step();
-    }
-
-    // 5. Target critic.
-    nn::polyak_update(target_, critic_, config_.tau);
-    ++updates_;
-    return m;
-  }
+  SACMetrics update(const TransitionBatch<S>& b);
 
   /// Appends the whole agent state: networks, target, optimisers, alpha, noise stream.
   void save(ByteWriter& out) {
@@ -368,6 +340,40 @@ class SAC {
   Matrix<S> noise_, dq_;
   RowVector<S> y_, d_log_prob_;
 };
+
+// Defined out of the class, so not inline: a unit that sees SAC's `extern template` (with
+// gofresh::precompiled) then leaves the whole update, with every network pass it reaches, to the
+// library instead of instantiating it only to discard it.
+template <Actor A, Critic C>
+SACMetrics SAC<A, C>::update(const TransitionBatch<S>& b) {
+  const ScopedFlushDenormals fp(config_.flush_denormals);
+  const Index n = b.obs.cols();
+  GOFRESH_EXPECTS(n > 0, "SAC::update: empty batch");
+  GOFRESH_EXPECTS(b.next_obs.cols() == n && b.goal.cols() == n && b.action.cols() == n &&
+                      b.reward.cols() == n && b.not_done.cols() == n,
+                  "SAC::update: the batch's fields have different sizes");
+  GOFRESH_EXPECTS(b.action.rows() == actor_.act_dim(),
+                  cat("SAC::update: actions have ", b.action.rows(), " rows, the actor has ",
+                      actor_.act_dim()));
+  SACMetrics m;
+  const auto alpha = static_cast<S>(this->alpha());
+  m.alpha = static_cast<double>(alpha);
+  if constexpr (ChunkedActor<A> && ChunkedCritic<C>)
+    chunked_steps(b, alpha, m);
+  else
+    plain_steps(b, alpha, m);
+
+  // 4. Entropy temperature.
+  if (config_.auto_alpha) {
+    log_alpha_grad_(0, 0) = -static_cast<S>(m.log_prob + target_entropy_);
+    alpha_opt_.step();
+  }
+
+  // 5. Target critic.
+  nn::polyak_update(target_, critic_, config_.tau);
+  ++updates_;
+  return m;
+}
 
 /// Saves a SAC agent to `path` (versioned, checksummed, written atomically).
 template <class Agent>
