@@ -142,8 +142,9 @@ class ShortestPaths {
     return p;
   }
 
-  /// Every source's hops to `target` and next hop: a view of the table's column, or the
-  /// on-demand column (computed now if it is not cached), which stays valid while it is held.
+  /// Every source's hops to `target` and next hop: a copy of the table's column (O(V), like
+  /// reading it), or the on-demand column (computed now if it is not cached, shared with the
+  /// cache), which stays valid while it is held.
   [[nodiscard]] std::shared_ptr<const PathColumn<Hop>> column(Vertex target) const {
     GOFRESH_EXPECTS(target >= 0 && target < n_,
                     cat("ShortestPaths: vertex ", target, " outside [0, ", n_, ")"));
