@@ -224,7 +224,7 @@ if(GOFRESH_BUILD_TESTS)
     set_tests_properties(example_umaze_tiny_${method} PROPERTIES
       FIXTURES_SETUP umaze_${method} RESOURCE_LOCK umaze_pipeline
       PASS_REGULAR_EXPRESSION
-        "\\| ${method} \\[planner=none\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+\n\\| ${method} \\[planner=graph\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
+        "\\| ${method} \\[planner=none\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+\n\\| ${method} \\[planner=graph-X30\\] \\| 1 \\|( (0\\.[0-9]+|1\\.000) \\|)+")
     add_test(NAME example_umaze_tiny_${method}_resumed
       COMMAND umaze --preset tiny --seed 3 --method ${method} --out ${_work}/umaze_pipeline)
     set_tests_properties(example_umaze_tiny_${method}_resumed PROPERTIES
@@ -287,7 +287,7 @@ if(GOFRESH_BUILD_TESTS)
       --eval-only --eval-goals ${PROJECT_SOURCE_DIR}/tests/fixtures/umaze_goals.csv)
   set_tests_properties(example_umaze_tiny_eval_goals PROPERTIES
     FIXTURES_REQUIRED umaze_gofresh RESOURCE_LOCK umaze_pipeline
-    PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-gain2-r3-umaze_goals.json")
+    PASS_REGULAR_EXPRESSION "eval after 2 epochs: .*wrote .*eval-none-and-graph-X30-gain2-r3-umaze_goals.json")
   # Bad input fails with a non-zero exit and a message naming the file and entry.
   function(gofresh_expect_error name pattern)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DPATTERN=${pattern}"

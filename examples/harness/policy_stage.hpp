@@ -54,7 +54,9 @@ inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
 
 /// The label of a planner's settings: planner_label, then what departs from the library's
 /// defaults (GraphPlannerConfig): "-D<hops>" for other direct hops, "-P<patience>" for another
-/// patience, for another on_stall "-g" (the goal), "-n" (the next waypoint) or "-b" (back off).
+/// patience, for another on_stall "-g" (the goal), "-n" (the next waypoint) or "-b" (back off),
+/// "-K" when the goal is kept, "-X<steps>" for detours after that many steps without progress
+/// and "-x<edges>" for another max_detours.
 inline std::string planner_label(const GraphPlannerConfig& c) {
   const GraphPlannerConfig defaults;
   std::string label = planner_label(c.lookahead, c.reach_logit);
@@ -66,6 +68,10 @@ inline std::string planner_label(const GraphPlannerConfig& c) {
              : c.on_stall == PlannerStall::kNextWaypoint ? "-n"
                                                          : "-b";
   if (c.keep_goal) label += "-K";
+  if (c.detour_patience > 0) {
+    label += cat("-X", c.detour_patience);
+    if (c.max_detours != defaults.max_detours) label += cat("-x", c.max_detours);
+  }
   return label;
 }
 

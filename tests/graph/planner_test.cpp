@@ -146,6 +146,90 @@ TEST_CASE("GraphPlanner: keep_goal keeps the goal once it is near", "[graph][pla
   CHECK(same(keep_path.goal_for(ep_path, point(3, 0)), point(27, 0)));
 }
 
+namespace {
+
+// The line plus an edge 0 <-> 9 "across a wall".
+gofresh::ReachabilityGraph line_with_shortcut(bool chain_to_9) {
+  std::vector<Vector<float>> at;
+  std::vector<std::pair<Vertex, Vertex>> links{{0, 9}};
+  for (Vertex v = 0; v < 10; ++v) {
+    at.push_back(point(3.0f * static_cast<float>(v), 0));
+    if (v > 0 && (v < 9 || chain_to_9)) links.emplace_back(v - 1, v);
+  }
+  return memory(at, links);
+}
+
+}  // namespace
+
+TEST_CASE("GraphPlanner: a detour drops the edge the policy cannot follow", "[graph][planner]") {
+  // The goal's node is 1 hop from node 0, so the goal is handed over at once, and a policy held
+  // at x = 0 (against the wall) never gets closer.
+  const auto g = line_with_shortcut(true);
+  const NearModel model;
+  const gofresh::GraphPlanner plain(g, model, {.patience = 0});
+  auto ep_plain = plain.start(point(27, 0));
+  for (int t = 0; t < 20; ++t) CHECK(same(plain.goal_for(ep_plain, point(0, 0)), point(27, 0)));
+  CHECK(ep_plain.detours == 0);
+
+  const gofresh::GraphPlanner planner(g, model, {.patience = 0, .detour_patience = 5});
+  auto ep = planner.start(point(27, 0));
+  // The first step sets the best hop count (1); 5 more without progress take a detour: node 0
+  // is no longer the state's (node 1 is, the next best), and 0 -> 9 is dropped, so the path
+  // runs along the line and its waypoint is node 2.
+  for (int t = 0; t < 5; ++t) CHECK(same(planner.goal_for(ep, point(0, 0)), point(27, 0)));
+  CHECK(ep.detours == 0);
+  CHECK(same(planner.goal_for(ep, point(0, 0)), point(6, 0)));
+  CHECK(ep.detours == 1);
+  REQUIRE(ep.dropped.size() == 1);
+  CHECK(ep.dropped[0] == std::pair<Vertex, Vertex>(0, 9));
+  REQUIRE(ep.state_nodes.size() == 10);
+  CHECK(ep.state_nodes[0] == 0);
+  CHECK(ep.state_nodes[1] == 1);
+  CHECK(ep.goal_node == 9);
+  // The episode's paths, not the memory's: from node 1 the table's path (1 -> 0 -> 9) is 2 hops
+  // and would hand the goal over; without the edge it is 8.
+  CHECK(g.paths.hops(1, 9) == 2);
+  CHECK(same(planner.goal_for(ep, point(3, 0)), point(6, 0)));
+  CHECK(ep.best_hops == 8);
+  // The memory itself is unchanged, and a new episode starts from it.
+  auto fresh = planner.start(point(27, 0));
+  CHECK(same(planner.goal_for(fresh, point(0, 0)), point(27, 0)));
+  CHECK(fresh.detours == 0);
+  CHECK(fresh.dropped.empty());
+
+  // max_detours bounds the detours.
+  const gofresh::GraphPlanner none(g, model,
+                                   {.patience = 0, .detour_patience = 5, .max_detours = 0});
+  auto ep_none = none.start(point(27, 0));
+  for (int t = 0; t < 20; ++t) CHECK(same(none.goal_for(ep_none, point(0, 0)), point(27, 0)));
+  CHECK(ep_none.detours == 0);
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.detour_patience = -1}),
+                    Catch::Matchers::Contains("detour_patience"));
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.max_detours = -1}),
+                    Catch::Matchers::Contains("max_detours"));
+}
+
+TEST_CASE("GraphPlanner: a detour that cuts the goal's node off heads for the best one left",
+          "[graph][planner]") {
+  // Node 9 is entered from node 0 only, across the wall: once 0 -> 9 is dropped the goal's
+  // node is node 8, the one that best reaches the goal among those left.
+  const auto g = line_with_shortcut(false);
+  const NearModel model;
+  const gofresh::GraphPlanner planner(g, model, {.patience = 0, .detour_patience = 3});
+  auto ep = planner.start(point(27, 0));
+  CHECK(ep.goal_node == 9);
+  for (int t = 0; t < 3; ++t) CHECK(same(planner.goal_for(ep, point(0, 0)), point(27, 0)));
+  CHECK(same(planner.goal_for(ep, point(0, 0)), point(6, 0)));
+  CHECK(ep.goal_node == 8);
+  // From node 7 on, within the direct hops of node 8: the goal itself.
+  CHECK(same(planner.goal_for(ep, point(21, 0)), point(27, 0)));
+  // Determinism: the same states give the same episode.
+  auto again = planner.start(point(27, 0));
+  for (int t = 0; t < 4; ++t) (void)planner.goal_for(again, point(0, 0));
+  CHECK(again.goal_node == ep.goal_node);
+  CHECK(again.dropped == ep.dropped);
+}
+
 TEST_CASE("GraphPlanner: a waypoint not reached within the patience gives way",
           "[graph][planner]") {
   const auto g = line_memory();
@@ -303,4 +387,25 @@ TEST_CASE("GraphPlanner: around a wall, the planner reaches goals the direct pol
   };
   CHECK(run(false) > 4.0f);  // stuck against the wall
   CHECK(run(true) < 0.5f);
+
+  // The same memory with an edge 0 <-> 8 across the wall, as a wrong RNet makes one: the goal's
+  // node is one hop away, the goal is handed over, and the policy stays against the wall, until
+  // a detour drops the edge.
+  const auto shortcut =
+      memory({point(0, 0), point(0, 3), point(0, 6), point(2.5f, 8), point(5, 8), point(7.5f, 8),
+              point(10, 6), point(10, 3), point(10, 0)},
+             {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6}, {6, 7}, {7, 8}, {0, 8}});
+  auto run_on = [&](const gofresh::GraphPlannerConfig& config) {
+    const gofresh::GraphPlanner p(shortcut, model, config);
+    Vector<float> s = point(0, 0);
+    const Vector<float> goal = point(10, 0);
+    auto ep = p.start(goal);
+    for (int t = 0; t < 60; ++t) {
+      const Vector<float> next = s + Vector<float>(policy(s, p.goal_for(ep, s)));
+      if (!blocked(s, next)) s = next;
+    }
+    return (s - goal).norm();
+  };
+  CHECK(run_on({}) > 4.0f);
+  CHECK(run_on({.detour_patience = 20}) < 0.5f);
 }

@@ -124,12 +124,12 @@ TEST_CASE("plan_sweep: a grid over evaluation settings trains each policy once",
   // and planner none, the same for both lookaheads (once).
   CHECK(kinds["eval"] == 2 * 2);
   const auto jobs = by_id(plan);
-  const SweepJob& l3 = *jobs.at("eval-lookahead=3-s1-gofresh-eval-none-and-graph-L3");
+  const SweepJob& l3 = *jobs.at("eval-lookahead=3-s1-gofresh-eval-none-and-graph-L3-X30");
   CHECK(l3.deps == std::vector<std::string>{"policy-lookahead=1-s1-gofresh"});
   CHECK(std::find(l3.args.begin(), l3.args.end(), "runs/lookahead=1-s1") != l3.args.end());
   CHECK(std::find(l3.args.begin(), l3.args.end(), "eval.planner.lookahead=3") != l3.args.end());
   CHECK(l3.results ==
-        std::vector<std::string>{"runs/lookahead=1-s1/gofresh/eval-none-and-graph-L3.json"});
+        std::vector<std::string>{"runs/lookahead=1-s1/gofresh/eval-none-and-graph-L3-X30.json"});
 }
 
 TEST_CASE("forget_changed_jobs: a grown sweep reruns its compare, not its done runs",

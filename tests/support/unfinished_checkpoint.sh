@@ -14,7 +14,7 @@ wait $pid 2>/dev/null
 err=$("$program" --preset tiny --seed 3 --epochs 200 --out "$work" --eval-only 2>&1 >/dev/null) ||
   { echo "the evaluation failed: $err"; exit 1; }
 echo "$err" | grep -q "warning: .*unfinished policy" || { echo "no warning: $err"; exit 1; }
-result="$work/gofresh/eval-none-and-graph-gain2-r3.json"
+result="$work/gofresh/eval-none-and-graph-X30-gain2-r3.json"
 grep -q '"complete": false' "$result" || { echo "not marked incomplete"; exit 1; }
 grep -q '"epochs_trained": ' "$result" || { echo "no epochs_trained"; exit 1; }
 echo "evaluated with a warning, marked incomplete"

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "gofresh/core/config.hpp"
@@ -91,6 +92,38 @@ class NodeChooser {
                               Scratch& s) const {
     const S radius = prepare(e, s);
     return best(direction, radius, s);
+  }
+
+  /// The node of `e` in one direction by the same rule, among the nodes v with allowed[v] != 0
+  /// only (the K nearest of those); -1 if none is allowed.
+  /// @throws std::invalid_argument if `allowed` does not have one entry per node.
+  template <class Derived>
+  [[nodiscard]] Vertex choose_among(const Eigen::MatrixBase<Derived>& e, Direction direction,
+                                    std::span<const char> allowed, Scratch& s) const {
+    const Index n = query_.num_nodes();
+    GOFRESH_EXPECTS(
+        static_cast<Index>(allowed.size()) == n,
+        cat("NodeChooser::choose_among: ", allowed.size(), " entries for ", n, " nodes"));
+    const auto count = std::count_if(allowed.begin(), allowed.end(), [](char a) { return a; });
+    if (count == 0) return -1;
+    query_.key_into(e, s.key);
+    s.logits.resize(n);
+    query_.logits_range(s.key, direction, 0, n, s.logits.data());
+    constexpr S kInf = std::numeric_limits<S>::infinity();
+    for (Index v = 0; v < n; ++v)
+      if (!allowed[static_cast<std::size_t>(v)]) s.logits(v) = -kInf;
+    if (restrict_ && candidates_ < count) {
+      s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
+      s.dist = node_sq_ - S(2) * s.dist;
+      for (Index v = 0; v < n; ++v)
+        if (!allowed[static_cast<std::size_t>(v)]) s.dist(v) = kInf;
+      const S radius = detail::kth_smallest(s.dist, candidates_, s.smallest);
+      s.logits = (s.dist.transpose().array() <= radius).select(s.logits, -kInf);
+    }
+    const S top = s.logits.maxCoeff();
+    Index arg = 0;
+    while (arg + 1 < n && !(s.logits(arg) >= top)) ++arg;
+    return static_cast<Vertex>(arg);
   }
 
  private:

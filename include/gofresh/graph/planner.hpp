@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
@@ -15,8 +16,10 @@
 #include "gofresh/core/parallel.hpp"
 #include "gofresh/core/types.hpp"
 #include "gofresh/graph/builder_config.hpp"
+#include "gofresh/graph/csr.hpp"
 #include "gofresh/graph/nearest_nodes.hpp"
 #include "gofresh/graph/reachability_graph.hpp"
+#include "gofresh/graph/single_source_paths.hpp"
 #include "gofresh/reachability/concepts.hpp"
 #include "gofresh/reachability/node_query.hpp"
 
@@ -60,6 +63,20 @@ struct GraphPlannerConfig {
   /// default), a state whose node flickers away from the goal's gets a waypoint again, and a
   /// policy between a waypoint behind it and the goal ahead can cycle between the two.
   bool keep_goal = false;
+  /// Policy steps without getting a hop closer to the goal's node after which the planner takes
+  /// a detour (0, the default: never): for the rest of the episode it no longer gives the state
+  /// its current node, and it drops the first edge of the path from there. An edge the RNet
+  /// joined across a wall makes a path the policy cannot follow; a state pushed against that
+  /// wall takes the node behind it for its own. With the goal one hop away no waypoint rule
+  /// helps: the planner hands the goal over, and the policy drives into the wall. Where a
+  /// dropped edge was the only way into the goal's node, the goal's node becomes the best of
+  /// those still reachable (NN_in among them). After a detour the goal is handed over by hops
+  /// alone, since R(state -> goal) made the same mistake. Longer than `patience`, so that a
+  /// waypoint stalls before a detour.
+  Index detour_patience = 0;
+  /// Detours per episode at most: a policy that cannot reach even the next node would otherwise
+  /// take the graph apart.
+  Index max_detours = 4;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -74,6 +91,10 @@ struct GraphPlannerConfig {
                     cat("GraphPlannerConfig: direct_hops must be >= 0, got ", direct_hops));
     GOFRESH_EXPECTS(patience >= 0,
                     cat("GraphPlannerConfig: patience must be >= 0, got ", patience));
+    GOFRESH_EXPECTS(detour_patience >= 0,
+                    cat("GraphPlannerConfig: detour_patience must be >= 0, got ", detour_patience));
+    GOFRESH_EXPECTS(max_detours >= 0,
+                    cat("GraphPlannerConfig: max_detours must be >= 0, got ", max_detours));
   }
 };
 
@@ -87,20 +108,33 @@ void for_each_field(const GraphPlannerConfig& c, F&& f) {
   f("patience", c.patience);
   f("on_stall", c.on_stall);
   f("keep_goal", c.keep_goal);
+  f("detour_patience", c.detour_patience);
+  f("max_detours", c.max_detours);
 }
 
 /// What the planner keeps of one episode: its goal and the waypoint it heads for.
 struct PlannerEpisode {
   Vector<float> goal;      ///< the goal observation
   Vector<float> goal_emb;  ///< its embedding (in the model's scalar type, as float)
-  Vertex goal_node = -1;   ///< NN_in(goal)
-  Vertex waypoint = -1;    ///< the node headed for; -1 when heading for the goal itself
-  Index replans = 0;       ///< times the waypoint was chosen afresh from the state's node
-  Index held = 0;          ///< steps the current waypoint has been held
-  Index stalls = 0;        ///< waypoints given up for want of patience
-  bool direct = false;     ///< the goal itself from now on (a stall, or keep_goal)
-  Vertex passed = -1;      ///< the waypoint last passed for being within reach (kBackOff)
-  bool hold = false;       ///< the waypoint is passed only once the state's node is it
+  /// NN_in(goal); once a dropped edge cuts it off, the goal's node among those still reachable
+  Vertex goal_node = -1;
+  Vertex waypoint = -1;  ///< the node headed for; -1 when heading for the goal itself
+  Index replans = 0;     ///< times the waypoint was chosen afresh from the state's node
+  Index held = 0;        ///< steps the current waypoint has been held
+  Index stalls = 0;      ///< waypoints given up for want of patience
+  bool direct = false;   ///< the goal itself from now on (a stall, or keep_goal)
+  Vertex passed = -1;    ///< the waypoint last passed for being within reach (kBackOff)
+  bool hold = false;     ///< the waypoint is passed only once the state's node is it
+  Index best_hops = std::numeric_limits<Index>::max();  ///< fewest hops to goal_node so far
+  Index stuck = 0;                                      ///< steps since best_hops last fell
+  Index detours = 0;                                    ///< detours taken (detour_patience)
+  /// Per node, whether the state may be given it (empty: every node); a detour clears the
+  /// state's node of the time.
+  std::vector<char> state_nodes;
+  /// Edges dropped for this episode, and the paths to goal_node without them (unused while none
+  /// is dropped: the memory's own paths).
+  std::vector<std::pair<Vertex, Vertex>> dropped;
+  PathTree<Vertex> detour;
 };
 
 /// The goal the planner hands a policy, and the node it comes from (-1: the goal itself).
@@ -132,6 +166,13 @@ struct PlannerWaypoint {
 ///   planner.
 /// - with `keep_goal`, the goal once handed over because it is near stays for the rest of the
 ///   episode.
+/// - with `detour_patience`, an episode that gets no hop closer to g_node for that many steps
+///   takes a detour: NN_out(s) is no longer given to the state (its node from then on is the
+///   builder's rule among the others), and the first edge of the path from it is dropped (an
+///   edge the policy cannot follow, such as one the RNet joined across a wall). The episode goes
+///   on over its own shortest paths without the edge, to the goal's node among those still
+///   reachable if g_node is cut off: it plans afresh, a stall or a kept goal is forgotten, and
+///   the goal is handed over by hops alone. At most `max_detours` detours per episode.
 ///
 /// It keeps per-episode state (PlannerEpisode: the waypoint), not a stateless query: nearest
 /// nodes of consecutive states flicker between neighbouring nodes, and a waypoint chosen afresh
@@ -142,6 +183,8 @@ struct PlannerWaypoint {
 /// Cost per state and step: one embedding, one distance per node (num_nodes x feature size
 /// multiply-adds), the model's logits against every node (its fast path when it has one), and
 /// one or two pair logits; the path itself is O(1) per hop from the memory's next-hop table.
+/// A detour costs one or two breadth-first searches over the memory (O(V + E)), and the
+/// episode's own paths then hold O(V) entries.
 /// The planner is const after construction and may serve several threads, each with its own
 /// episodes.
 template <ReachabilityModel M, MemoryGraphStorage Storage = CSRGraph>
@@ -158,7 +201,9 @@ class GraphPlanner {
         model_(&model),
         config_((config.validate(), config)),
         chooser_(model, graph.node_embeddings().template cast<S>(),
-                 config.nearest_candidates.value_or(graph.nearest_candidates())) {}
+                 config.nearest_candidates.value_or(graph.nearest_candidates())),
+        reverse_(config_.detour_patience > 0 ? CSRGraph(graph.graph.topology()).reversed()
+                                             : CSRGraph()) {}
 
   template <class G, class Mo>
   requires AnyTemporary<G, Mo> GraphPlanner(G&&, Mo&&, GraphPlannerConfig = {})
@@ -229,28 +274,128 @@ class GraphPlanner {
     return static_cast<double>(model_->logits(from, dest)(0)) > config_.reach_logit;
   }
 
+  // Hops, next hop and reachability toward the episode's goal node: the memory's table, or the
+  // episode's own paths once it has dropped an edge.
+  [[nodiscard]] bool reaches(const PlannerEpisode& ep, Vertex v) const {
+    return ep.dropped.empty() ? graph_->paths.reachable(v, ep.goal_node) : ep.detour.reachable(v);
+  }
+  [[nodiscard]] Index hops(const PlannerEpisode& ep, Vertex v) const {
+    return ep.dropped.empty() ? static_cast<Index>(graph_->paths.hops(v, ep.goal_node))
+                              : static_cast<Index>(ep.detour.distance[static_cast<std::size_t>(v)]);
+  }
+  [[nodiscard]] Vertex next_hop(const PlannerEpisode& ep, Vertex v) const {
+    return ep.dropped.empty() ? graph_->paths.next_hop(v, ep.goal_node)
+                              : ep.detour.step[static_cast<std::size_t>(v)];
+  }
+
+  // The episode's paths to `root` without its dropped edges. Breadth-first over the in-edges,
+  // sorted, as the memory's table is built, so that ties break as the table's do.
+  [[nodiscard]] PathTree<Vertex> paths_without_dropped(const PlannerEpisode& ep,
+                                                       Vertex root) const {
+    std::vector<Vertex> heads;
+    return detail::breadth_first<Vertex, false>(
+        reverse_.num_vertices(), root, PathDirection::kToRoot, [&](Vertex v) {
+          heads.clear();
+          for (const Vertex u : reverse_.out_edges(v))
+            if (std::find(ep.dropped.begin(), ep.dropped.end(), std::pair(u, v)) ==
+                ep.dropped.end())
+              heads.push_back(u);
+          return heads;
+        });
+  }
+
+  // The state's node: NN_out, among the nodes the episode still gives a state.
+  template <class Derived>
+  [[nodiscard]] Vertex state_node(const PlannerEpisode& ep, const Eigen::MatrixBase<Derived>& e,
+                                  typename NodeChooser<M>::Scratch& scratch) const {
+    return ep.state_nodes.empty()
+               ? node_of(e, Direction::kOut, scratch)
+               : chooser_.choose_among(e, Direction::kOut, ep.state_nodes, scratch);
+  }
+
+  // Counts a step without progress toward the goal's node from `here`; after detour_patience of
+  // them, takes a detour (GraphPlannerConfig::detour_patience). Returns whether it took one.
+  bool detour(PlannerEpisode& ep, Vertex here) const {
+    if (!reaches(ep, here)) return false;
+    const Index h = hops(ep, here);
+    if (h < ep.best_hops) {
+      ep.best_hops = h;
+      ep.stuck = 0;
+      return false;
+    }
+    if (++ep.stuck < config_.detour_patience || ep.detours >= config_.max_detours) return false;
+    ++ep.detours;
+    const auto n = static_cast<std::size_t>(graph_->num_nodes());
+    if (ep.state_nodes.empty()) ep.state_nodes.assign(n, 1);
+    // Keep one node for the state, whatever happens.
+    if (std::count(ep.state_nodes.begin(), ep.state_nodes.end(), char{1}) > 1)
+      ep.state_nodes[static_cast<std::size_t>(here)] = 0;
+    if (h > 0) {
+      ep.dropped.emplace_back(here, next_hop(ep, here));
+      ep.detour = paths_without_dropped(ep, ep.goal_node);
+    }
+    ep.stuck = 0;
+    ep.best_hops = std::numeric_limits<Index>::max();
+    ep.direct = false;
+    ep.waypoint = -1;
+    ep.hold = false;
+    return true;
+  }
+
+  // After a detour that cut the goal's node off from the state's: the goal's node by the
+  // builder's rule among the nodes `here` still reaches.
+  void retarget(PlannerEpisode& ep, Vertex here, typename NodeChooser<M>::Scratch& scratch) const {
+    if (ep.dropped.empty() || reaches(ep, here)) return;
+    std::vector<char> reachable(static_cast<std::size_t>(graph_->num_nodes()), 0);
+    std::vector<Vertex> queue{here};
+    reachable[static_cast<std::size_t>(here)] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+      for (const auto head : graph_->out_edges(queue[q])) {
+        const auto v = static_cast<Vertex>(head);
+        if (reachable[static_cast<std::size_t>(v)] ||
+            std::find(ep.dropped.begin(), ep.dropped.end(), std::pair(queue[q], v)) !=
+                ep.dropped.end())
+          continue;
+        reachable[static_cast<std::size_t>(v)] = 1;
+        queue.push_back(v);
+      }
+    const Vertex node =
+        chooser_.choose_among(ep.goal_emb.template cast<S>(), Direction::kIn, reachable, scratch);
+    if (node >= 0 && node != ep.goal_node) {
+      ep.goal_node = node;
+      ep.detour = paths_without_dropped(ep, node);
+    }
+  }
+
   template <class Derived>
   Vector<float> target(PlannerEpisode& ep, const Eigen::MatrixBase<Derived>& e,
                        typename NodeChooser<M>::Scratch& scratch) const {
-    const auto& paths = graph_->paths;
+    const bool detours = config_.detour_patience > 0;
+    if (ep.direct && !detours) return ep.goal;
+    Vertex here = state_node(ep, e, scratch);
+    if (detours && detour(ep, here)) {
+      here = state_node(ep, e, scratch);
+      retarget(ep, here, scratch);
+      // A fresh plan: the stalls start again, and a stall backs off to where it started.
+      ep.stalls = 0;
+      ep.passed = here;
+    }
     if (ep.direct) return ep.goal;
-    const Vertex here = node_of(e, Direction::kOut, scratch);
     const Vertex g = ep.goal_node;
     const Index direct = std::max(config_.lookahead, config_.direct_hops);
-    if (!paths.reachable(here, g) || paths.hops(here, g) <= direct ||
-        within_reach(e, ep.goal_emb)) {
+    if (!reaches(ep, here) || hops(ep, here) <= direct ||
+        (ep.detours == 0 && within_reach(e, ep.goal_emb))) {
       ep.waypoint = -1;
-      ep.direct = config_.keep_goal && paths.reachable(here, g);  // false before: returned above
+      ep.direct = config_.keep_goal && reaches(ep, here);  // false before: returned above
       return ep.goal;
     }
     // `lookahead` hops from v toward g (g itself if it is nearer).
     const auto ahead = [&](Vertex v) {
-      for (Index k = 0; k < config_.lookahead && v != g; ++k) v = paths.next_hop(v, g);
+      for (Index k = 0; k < config_.lookahead && v != g; ++k) v = next_hop(ep, v);
       return v;
     };
     const Vertex before = ep.waypoint;
-    if (ep.waypoint < 0 || !paths.reachable(ep.waypoint, g) ||
-        paths.hops(here, g) < paths.hops(ep.waypoint, g)) {
+    if (ep.waypoint < 0 || !reaches(ep, ep.waypoint) || hops(ep, here) < hops(ep, ep.waypoint)) {
       ep.waypoint = ahead(here);
       ep.hold = false;
       ++ep.replans;
@@ -289,6 +434,7 @@ class GraphPlanner {
   const M* model_;
   GraphPlannerConfig config_;
   NodeChooser<M> chooser_;
+  CSRGraph reverse_;  // the memory's in-edges, for the paths of episodes that drop an edge
 };
 
 /// A policy that heads for the planner's waypoints: wraps `policy(obs, goal)` (batched, as
