@@ -104,49 +104,39 @@ class NodeChooser {
     GOFRESH_EXPECTS(
         static_cast<Index>(allowed.size()) == n,
         cat("NodeChooser::choose_among: ", allowed.size(), " entries for ", n, " nodes"));
-    const auto count = std::count_if(allowed.begin(), allowed.end(), [](char a) { return a; });
-    if (count == 0) return -1;
-    query_.key_into(e, s.key);
-    s.logits.resize(n);
-    query_.logits_range(s.key, direction, 0, n, s.logits.data());
-    constexpr S kInf = std::numeric_limits<S>::infinity();
-    for (Index v = 0; v < n; ++v)
-      if (!allowed[static_cast<std::size_t>(v)]) s.logits(v) = -kInf;
-    if (restrict_ && candidates_ < count) {
-      s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
-      s.dist = node_sq_ - S(2) * s.dist;
-      for (Index v = 0; v < n; ++v)
-        if (!allowed[static_cast<std::size_t>(v)]) s.dist(v) = kInf;
-      const S radius = detail::kth_smallest(s.dist, candidates_, s.smallest);
-      s.logits = (s.dist.transpose().array() <= radius).select(s.logits, -kInf);
-    }
-    const S top = s.logits.maxCoeff();
-    Index arg = 0;
-    while (arg + 1 < n && !(s.logits(arg) >= top)) ++arg;
-    return static_cast<Vertex>(arg);
+    if (std::find_if(allowed.begin(), allowed.end(), [](char a) { return a != 0; }) ==
+        allowed.end())
+      return -1;
+    const S radius = prepare(e, s, allowed);
+    return best(direction, radius, s, allowed);
   }
 
  private:
-  // Keys `e` and, with candidates, measures its distances to the nodes; returns the K-th
-  // smallest (the candidates' radius).
+  // Keys `e` and, with candidates, measures its distances to the nodes (infinite to those not
+  // `allowed`, when given); returns the K-th smallest (the candidates' radius).
   template <class Derived>
-  S prepare(const Eigen::MatrixBase<Derived>& e, Scratch& s) const {
+  S prepare(const Eigen::MatrixBase<Derived>& e, Scratch& s,
+            std::span<const char> allowed = {}) const {
     query_.key_into(e, s.key);
     if (!restrict_) return 0;
     // Squared distances up to the state's own norm, which does not change their order.
     s.dist.noalias() = nodes_t_ * e.derived().template cast<S>();
     s.dist = node_sq_ - S(2) * s.dist;
+    for (std::size_t v = 0; v < allowed.size(); ++v)
+      if (!allowed[v]) s.dist(static_cast<Index>(v)) = std::numeric_limits<S>::infinity();
     return detail::kth_smallest(s.dist, candidates_, s.smallest);
   }
 
-  // The argmax of the logits in `d` over the candidates (the first maximum).
-  Vertex best(Direction d, S radius, Scratch& s) const {
+  // The argmax of the logits in `d` over the candidates (the first maximum), among the
+  // `allowed` nodes when given.
+  Vertex best(Direction d, S radius, Scratch& s, std::span<const char> allowed = {}) const {
+    constexpr S kInf = std::numeric_limits<S>::infinity();
     const Index n = query_.num_nodes();
     s.logits.resize(n);
     query_.logits_range(s.key, d, 0, n, s.logits.data());
-    if (restrict_)
-      s.logits = (s.dist.transpose().array() <= radius)
-                     .select(s.logits, -std::numeric_limits<S>::infinity());
+    for (std::size_t v = 0; v < allowed.size(); ++v)
+      if (!allowed[v]) s.logits(static_cast<Index>(v)) = -kInf;
+    if (restrict_) s.logits = (s.dist.transpose().array() <= radius).select(s.logits, -kInf);
     // First maximum: a vectorised max, then a scan for its first position (Eigen's
     // maxCoeff(&index) and std::max_element are scalar, several times slower).
     const S top = s.logits.maxCoeff();

@@ -288,18 +288,27 @@ class GraphPlanner {
                               : ep.detour.step[static_cast<std::size_t>(v)];
   }
 
-  // The episode's paths to `root` without its dropped edges. Breadth-first over the in-edges,
-  // sorted, as the memory's table is built, so that ties break as the table's do.
-  [[nodiscard]] PathTree<Vertex> paths_without_dropped(const PlannerEpisode& ep,
-                                                       Vertex root) const {
+  // The episode's paths to `root` (kToRoot) or from it (kFromRoot) without its dropped edges.
+  // Breadth-first over the in-edges, sorted, as the memory's table is built, so that the paths
+  // to the goal's node break ties as the table's do.
+  [[nodiscard]] PathTree<Vertex> paths_without_dropped(
+      const PlannerEpisode& ep, Vertex root,
+      PathDirection direction = PathDirection::kToRoot) const {
+    const bool to_root = direction == PathDirection::kToRoot;
     std::vector<Vertex> heads;
     return detail::breadth_first<Vertex, false>(
-        reverse_.num_vertices(), root, PathDirection::kToRoot, [&](Vertex v) {
+        reverse_.num_vertices(), root, direction, [&](Vertex v) {
           heads.clear();
-          for (const Vertex u : reverse_.out_edges(v))
-            if (std::find(ep.dropped.begin(), ep.dropped.end(), std::pair(u, v)) ==
-                ep.dropped.end())
+          auto keep = [&](Vertex u) {
+            const auto edge = to_root ? std::pair(u, v) : std::pair(v, u);
+            if (std::find(ep.dropped.begin(), ep.dropped.end(), edge) == ep.dropped.end())
               heads.push_back(u);
+          };
+          if (to_root) {
+            for (const Vertex u : reverse_.out_edges(v)) keep(u);
+          } else {
+            for (const auto u : graph_->out_edges(v)) keep(static_cast<Vertex>(u));
+          }
           return heads;
         });
   }
@@ -346,19 +355,10 @@ class GraphPlanner {
   // builder's rule among the nodes `here` still reaches.
   void retarget(PlannerEpisode& ep, Vertex here, typename NodeChooser<M>::Scratch& scratch) const {
     if (ep.dropped.empty() || reaches(ep, here)) return;
-    std::vector<char> reachable(static_cast<std::size_t>(graph_->num_nodes()), 0);
-    std::vector<Vertex> queue{here};
-    reachable[static_cast<std::size_t>(here)] = 1;
-    for (std::size_t q = 0; q < queue.size(); ++q)
-      for (const auto head : graph_->out_edges(queue[q])) {
-        const auto v = static_cast<Vertex>(head);
-        if (reachable[static_cast<std::size_t>(v)] ||
-            std::find(ep.dropped.begin(), ep.dropped.end(), std::pair(queue[q], v)) !=
-                ep.dropped.end())
-          continue;
-        reachable[static_cast<std::size_t>(v)] = 1;
-        queue.push_back(v);
-      }
+    const PathTree<Vertex> from = paths_without_dropped(ep, here, PathDirection::kFromRoot);
+    std::vector<char> reachable(from.distance.size());
+    for (std::size_t v = 0; v < reachable.size(); ++v)
+      reachable[v] = static_cast<char>(from.reachable(static_cast<Vertex>(v)));
     const Vertex node =
         chooser_.choose_among(ep.goal_emb.template cast<S>(), Direction::kIn, reachable, scratch);
     if (node >= 0 && node != ep.goal_node) {
