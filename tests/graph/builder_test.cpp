@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <utility>
 #include <vector>
 
 #include "support/graph_toys.hpp"
@@ -187,6 +189,83 @@ TEST_CASE("build_graph: the graph is joined into one component", "[graph][builde
   CHECK(g.stats.components_before_connection > 1);
   CHECK(g.stats.connecting_edges >= 2);
   CHECK(gofresh::strongly_connected_components(g.graph.topology()).count == 1);
+}
+
+namespace {
+
+// A comparator that confuses a point with the one 50 units to its right (logit 1 - the
+// smaller of the two distances): far pairs score as if they were one spot.
+struct AliasModel {
+  using scalar_type = float;
+  Matrix<float> embed(const Matrix<float>& obs) const { return obs; }
+  RowVector<float> logits(const Matrix<float>& from, const Matrix<float>& to) const {
+    Matrix<float> d = to - from;
+    const RowVector<float> near = d.colwise().norm();
+    d.row(0).array() -= 50.f;
+    return RowVector<float>(1.f - near.array().min(d.colwise().norm().array()));
+  }
+};
+
+// Nodes on a line: A = {0, 1}, B = {3, 4, 5}, F = {51, 52, 53}, each group a two-way chain.
+struct ThreeIslands {
+  Matrix<float> nodes{2, 8};
+  gofresh::EdgeSet edges;
+  ThreeIslands() {
+    const float x[] = {0, 1, 3, 4, 5, 51, 52, 53};
+    nodes.setZero();
+    for (Index i = 0; i < 8; ++i) nodes(0, i) = x[i];
+    edges.adjacency = gofresh::AdjacencyList(8);
+    edges.reverse = gofresh::AdjacencyList(8);
+    for (const auto& [u, v] : {std::pair{0, 1}, {2, 3}, {3, 4}, {5, 6}, {6, 7}})
+      for (const auto& [a, b] : {std::pair{u, v}, {v, u}}) {
+        edges.adjacency.add_edge(a, b);
+        edges.reverse.add_edge(b, a);
+      }
+  }
+  [[nodiscard]] float longest_from_a() const {
+    float longest = 0;
+    for (const Vertex a : {0, 1})
+      for (const Vertex b : edges.adjacency.out_edges(a))
+        longest = std::max(longest, std::abs(nodes(0, b) - nodes(0, a)));
+    for (const Vertex b : {0, 1})
+      for (const Vertex a : edges.reverse.out_edges(b))
+        longest = std::max(longest, std::abs(nodes(0, b) - nodes(0, a)));
+    return longest;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("connect_components: candidates keep the joins among near embeddings",
+          "[graph][builder]") {
+  const AliasModel model;
+  // The reference's rule: the best logit out of the smallest island A is to F, 50 units away,
+  // which the comparator takes for A itself.
+  ThreeIslands all;
+  const auto joined = gofresh::connect_components(model, all.nodes, all.edges, true, 0);
+  CHECK(joined.components_before == 3);
+  CHECK(all.edges.adjacency.has_edge(1, 5));
+  CHECK(all.longest_from_a() > 40.f);
+  CHECK(gofresh::strongly_connected_components(all.edges.adjacency).count == 1);
+  // Two candidates: A is joined to B, its neighbour in embedding space, and F to A or B by its
+  // own nearest ones; the graph is still one component.
+  for (const Index k : {Index{1}, Index{2}, Index{3}}) {
+    ThreeIslands near;
+    const auto c = gofresh::connect_components(model, near.nodes, near.edges, true, k);
+    INFO("candidates " << k);
+    CHECK(c.components_before == 3);
+    CHECK(gofresh::strongly_connected_components(near.edges.adjacency).count == 1);
+    CHECK(near.longest_from_a() < 5.f);
+  }
+  // As many candidates as nodes is the reference's rule.
+  ThreeIslands wide;
+  gofresh::connect_components(model, wide.nodes, wide.edges, true, 8);
+  CHECK(wide.edges.adjacency.has_edge(1, 5));
+  ThreeIslands bad;
+  CHECK_THROWS_WITH(gofresh::connect_components(model, bad.nodes, bad.edges, true, -1),
+                    Catch::Matchers::Contains("candidates"));
+  CHECK_THROWS_WITH((gofresh::GraphBuilderConfig{.connect_candidates = -2}.validate()),
+                    Catch::Matchers::Contains("connect_candidates"));
 }
 
 TEST_CASE("build_graph: deterministic across thread counts, subsampling included",

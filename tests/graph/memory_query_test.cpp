@@ -154,7 +154,7 @@ TEST_CASE("MemoryQuery and GraphPlanner follow the rule the memory was built wit
   CHECK(waypoints > 0);
 }
 
-TEST_CASE("The memory's file keeps the builder's settings; format 2 files still load",
+TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 4 still load",
           "[graph][query][io]") {
   const gofresh::test::TempDir dir;
   const OffsetModel model;
@@ -164,6 +164,7 @@ TEST_CASE("The memory's file keeps the builder's settings; format 2 files still 
                                        .overflow = gofresh::NodeOverflow::kStop,
                                        .threshold = 0.25,
                                        .nearest_candidates = 3,
+                                       .connect_candidates = 5,
                                        .seed = 9});
   gofresh::save_graph(dir / "g.bin", g);
   const auto back = gofresh::load_graph(dir / "g.bin");
@@ -173,6 +174,7 @@ TEST_CASE("The memory's file keeps the builder's settings; format 2 files still 
   CHECK(back.built_with->threshold == 0.25);
   CHECK(back.built_with->nearest_candidates == 3);
   CHECK(back.built_with->trajectory_consistent);
+  CHECK(back.built_with->connect_candidates == 5);
   CHECK(back.built_with->seed == 9);
   CHECK(back.nearest_candidates() == 3);
 
@@ -195,8 +197,17 @@ TEST_CASE("The memory's file keeps the builder's settings; format 2 files still 
     gofresh::write_archive(dir / name, gofresh::kReachabilityGraphKind, version, old);
     return gofresh::load_graph(dir / name);
   };
+  // Format 4: without connect_candidates (8 bytes before the seed and the path storage); its
+  // components were joined by the reference's rule.
+  std::string v4 = payload_of(g);
+  v4.erase(v4.size() - 9 - 8 - 8, 8);
+  const auto from_v4 = write_as(v4, 4, "v4.bin");
+  REQUIRE(from_v4.built_with);
+  CHECK(from_v4.built_with->connect_candidates == 0);
+  CHECK(from_v4.built_with->seed == 9);
+  CHECK(from_v4.paths.hop_table() == g.paths.hop_table());
   // Format 3: with the settings, without the path storage.
-  std::string v3 = payload_of(g);
+  std::string v3 = v4;
   v3.erase(v3.size() - 9, 9);
   const std::size_t settings = 8 + 1 + 3 * 8 + 1 + 8 + 1 + 8;
   v3.erase(v3.size() - settings - 1 - 12 * 8 - tables - 9, 9);

@@ -109,16 +109,19 @@ TEST_CASE("stage_keys: a setting changes its own stage's key and those below, ne
 
 TEST_CASE("stage_keys: settings added later enter the keys only away from their defaults",
           "[harness][cache]") {
-  // Runs made before data.layout, data.collection, graph.paths and graph.cached_targets
-  // existed keep their keys, and so their RNet, graph and policy files.
+  // Runs made before data.layout, data.collection, graph.paths, graph.cached_targets and
+  // graph.connect_candidates existed keep their keys, and so their RNet, graph and policy files.
   RunConfig c;
   const StageKeys k = keys_of(c);
   CHECK_FALSE(k.data["generated"].contains("layout"));
   CHECK_FALSE(k.data["generated"].contains("collection"));
   CHECK_FALSE(k.graph["graph"].contains("paths"));
   CHECK_FALSE(k.graph["graph"].contains("cached_targets"));
+  CHECK_FALSE(k.graph["graph"].contains("connect_candidates"));
   c.graph.paths = gofresh::PathStorage::kOnDemand;
   CHECK(keys_of(c).graph["graph"]["paths"] == "on_demand");
+  c.graph.connect_candidates = 2;
+  CHECK(keys_of(c).graph["graph"]["connect_candidates"] == 2);
 }
 
 TEST_CASE("stage_keys: the method is part of the policy's key", "[harness][cache]") {

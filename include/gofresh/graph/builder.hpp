@@ -98,7 +98,8 @@ requires std::constructible_from<Storage, const AdjacencyList&>
           seconds_text(stats.seconds_edges)));
 
   t0 = Clock::now();
-  const Connection joined = connect_components(model, sel.embeddings, edges, config.directed);
+  const Connection joined =
+      connect_components(model, sel.embeddings, edges, config.directed, config.connect_candidates);
   stats.components_before_connection = joined.components_before;
   stats.connecting_edges = joined.edges_added;
   stats.seconds_connect = seconds_since(t0);

@@ -42,6 +42,14 @@ struct GraphBuilderConfig {
   /// Make the nearest nodes of dataset states agree with their trajectories before making
   /// edges (see make_trajectory_consistent); false is the paper's rule.
   bool trajectory_consistent = true;
+  /// K > 0: the edges that join the strongly connected components (connect_components) go
+  /// from or to one of the K nodes nearest in embedding space to a node of the component, among
+  /// those it may be joined to. 0 (the default) is the paper's and the reference's rule, the
+  /// best logit over every node. Short trajectories (OGBench's stitch data) leave dozens of
+  /// components to join; on giant stitch the restriction removes some joins across the maze
+  /// but not those between places the embedding itself confuses (examples/README.md, "The graph
+  /// memory").
+  Index connect_candidates = 0;
   std::uint64_t seed = 0;  ///< subsampling and replacement draws
   /// How the memory holds its shortest paths: the all-pairs table (the paper's, for at most
   /// 65,534 nodes) or columns computed on demand, for memories too large for a table.
@@ -71,6 +79,9 @@ struct GraphBuilderConfig {
     GOFRESH_EXPECTS(
         nearest_candidates >= 0,
         cat("GraphBuilderConfig: nearest_candidates must be >= 0, got ", nearest_candidates));
+    GOFRESH_EXPECTS(
+        connect_candidates >= 0,
+        cat("GraphBuilderConfig: connect_candidates must be >= 0, got ", connect_candidates));
   }
 };
 
@@ -85,6 +96,7 @@ void for_each_field(const GraphBuilderConfig& c, F&& f) {
   f("directed", c.directed);
   f("nearest_candidates", c.nearest_candidates);
   f("trajectory_consistent", c.trajectory_consistent);
+  f("connect_candidates", c.connect_candidates);
   f("seed", c.seed);
   f("paths", c.paths);
   f("cached_targets", c.cached_targets);

@@ -118,14 +118,41 @@ struct Connection {
 /// best-logit edge out of it (to a node it cannot reach) or into it (from a node that cannot
 /// reach it), the incoming one on ties; undirected graphs get the best edge both ways.
 /// Reachability is one BFS per round instead of the reference's Floyd-Warshall.
+///
+/// With `candidates` = K > 0, a member of the component may be joined only to the K nodes
+/// nearest to it in embedding space among those it may be joined to (all at the K-th distance
+/// included), the guard of nearest_nodes: over every node, the best logit is often a far-apart
+/// pair the comparator confuses with a near one, and the edge becomes a shortcut through walls
+/// (GraphBuilderConfig::connect_candidates). 0 is the reference's rule.
 template <ReachabilityModel M>
 Connection connect_components(const M& model, const Matrix<typename M::scalar_type>& nodes,
-                              EdgeSet& edges, bool directed = true) {
+                              EdgeSet& edges, bool directed = true, Index candidates = 0) {
   using S = typename M::scalar_type;
+  GOFRESH_EXPECTS(candidates >= 0,
+                  cat("connect_components: candidates must be >= 0, got ", candidates));
   const auto n = static_cast<Vertex>(nodes.cols());
   Connection result;
   const NodeQuery<M> query(model, nodes);
   RowVector<S> scores;
+  const bool restrict = candidates > 0 && candidates < n;
+  const Vector<S> node_sq =
+      restrict ? Vector<S>(nodes.colwise().squaredNorm().transpose()) : Vector<S>();
+  Vector<S> dist, masked;
+  std::vector<S> kth;
+  // Masks out of a member's `scores` what it may not be joined to: the nodes `taken` (those on the
+  // component's side) and, with candidates, all but the K nearest of the others.
+  auto eligible = [&](const std::vector<char>& taken) {
+    constexpr S kInf = std::numeric_limits<S>::infinity();
+    for (Vertex m = 0; m < n; ++m)
+      if (taken[static_cast<std::size_t>(m)]) scores(m) = -kInf;
+    if (!restrict) return;
+    masked = dist;
+    for (Vertex m = 0; m < n; ++m)
+      if (taken[static_cast<std::size_t>(m)]) masked(m) = kInf;
+    const S radius = detail::kth_smallest(masked, candidates, kth);
+    for (Vertex m = 0; m < n; ++m)
+      if (!(masked(m) <= radius)) scores(m) = -kInf;
+  };
   auto link = [&](Vertex u, Vertex v) {
     edges.adjacency.add_edge(u, v);
     edges.reverse.add_edge(v, u);
@@ -150,15 +177,17 @@ Connection connect_components(const M& model, const Matrix<typename M::scalar_ty
       Vertex from = -1, to = -1;
     } best_out, best_in;
     for (const Vertex c : members) {
+      // Squared distances up to c's own norm, which does not change their order.
+      if (restrict) dist = node_sq - S(2) * (nodes.transpose() * nodes.col(c));
       query.logits(nodes.col(c), Direction::kOut, scores);
+      eligible(reach_out);
       for (Vertex m = 0; m < n; ++m)
-        if (!reach_out[static_cast<std::size_t>(m)] && scores(m) > best_out.logit)
-          best_out = {scores(m), c, m};
+        if (scores(m) > best_out.logit) best_out = {scores(m), c, m};
       if (!directed) continue;
       query.logits(nodes.col(c), Direction::kIn, scores);
+      eligible(reach_in);
       for (Vertex m = 0; m < n; ++m)
-        if (!reach_in[static_cast<std::size_t>(m)] && scores(m) > best_in.logit)
-          best_in = {scores(m), m, c};
+        if (scores(m) > best_in.logit) best_in = {scores(m), m, c};
     }
     if (!directed) {
       link(best_out.from, best_out.to);
