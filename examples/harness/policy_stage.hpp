@@ -56,7 +56,7 @@ inline std::string planner_label(Index lookahead, double reach_logit = 0.0) {
 /// defaults (GraphPlannerConfig): "-D<hops>" for other direct hops, "-P<patience>" for another
 /// patience, for another on_stall "-g" (the goal), "-n" (the next waypoint) or "-b" (back off),
 /// "-K" when the goal is kept, "-X<steps>" for detours after that many steps without progress
-/// and "-x<edges>" for another max_detours.
+/// and "-x<edges>" for another max_detours, "-J<hops>" for joins weighed otherwise.
 inline std::string planner_label(const GraphPlannerConfig& c) {
   const GraphPlannerConfig defaults;
   std::string label = planner_label(c.lookahead, c.reach_logit);
@@ -72,6 +72,7 @@ inline std::string planner_label(const GraphPlannerConfig& c) {
     label += cat("-X", c.detour_patience);
     if (c.max_detours != defaults.max_detours) label += cat("-x", c.max_detours);
   }
+  if (c.join_hops != defaults.join_hops) label += cat("-J", c.join_hops);
   return label;
 }
 

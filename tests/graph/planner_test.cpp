@@ -5,6 +5,7 @@
 #include <gofresh/graph/planner.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "support/toy_data.hpp"
@@ -207,6 +208,46 @@ TEST_CASE("GraphPlanner: a detour drops the edge the policy cannot follow", "[gr
                     Catch::Matchers::Contains("detour_patience"));
   CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.max_detours = -1}),
                     Catch::Matchers::Contains("max_detours"));
+}
+
+TEST_CASE("GraphPlanner: join_hops makes the paths follow the transitions", "[graph][planner]") {
+  // The line with its shortcut 0 <-> 9 as a join (no transitions behind it), the chain's
+  // edges each with one transition.
+  auto g = line_with_shortcut(true);
+  const auto& topo = g.graph.topology();
+  auto& prov = g.provenance;
+  prov.offsets.assign(1, 0);
+  prov.transitions.clear();
+  prov.first_edge.assign(1, 0);
+  for (Vertex u = 0; u < g.num_nodes(); ++u) {
+    for (const auto v : topo.out_edges(u)) {
+      const bool join = (u == 0 && v == 9) || (u == 9 && v == 0);
+      if (!join) prov.transitions.push_back(static_cast<std::int64_t>(prov.offsets.size()));
+      prov.offsets.push_back(static_cast<std::int64_t>(prov.transitions.size()));
+    }
+    prov.first_edge.push_back(static_cast<std::int64_t>(prov.offsets.size()) - 1);
+  }
+  REQUIRE(g.transitions_behind(0, 9).empty());
+  REQUIRE(g.transitions_behind(1, 2).size() == 1);
+  const NearModel model;
+  // The memory's paths: from node 1 the goal's node is 2 hops away through the join, and the
+  // goal is handed over.
+  const gofresh::GraphPlanner plain(g, model, {.patience = 0});
+  auto ep_plain = plain.start(point(27, 0));
+  CHECK(same(plain.goal_for(ep_plain, point(3, 0)), point(27, 0)));
+  // A join worth 10 hops: 11 through it against 8 along the line, which the path now takes.
+  const gofresh::GraphPlanner weighed(g, model, {.patience = 0, .join_hops = 10});
+  auto ep = weighed.start(point(27, 0));
+  CHECK(ep.own_paths);
+  CHECK(same(weighed.goal_for(ep, point(3, 0)), point(6, 0)));
+  CHECK(ep.detour.distance[1] == 8);
+  CHECK(ep.detour.distance[0] == 9);  // along the line too: 10 through the join
+  // Worth 5, the join is still the shorter way (6 against 8).
+  const gofresh::GraphPlanner cheap(g, model, {.patience = 0, .join_hops = 5});
+  auto ep_cheap = cheap.start(point(27, 0));
+  CHECK(ep_cheap.detour.distance[1] == 6);
+  CHECK_THROWS_WITH(gofresh::GraphPlanner(g, model, {.join_hops = 0}),
+                    Catch::Matchers::Contains("join_hops"));
 }
 
 TEST_CASE("GraphPlanner: a detour that cuts the goal's node off heads for the best one left",

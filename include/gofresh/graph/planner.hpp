@@ -77,6 +77,12 @@ struct GraphPlannerConfig {
   /// Detours per episode at most: a policy that cannot reach even the next node would otherwise
   /// take the graph apart.
   Index max_detours = 4;
+  /// What a join between components (an edge no transition made, `transitions_behind` empty)
+  /// counts in the episode's paths, in hops; 1 (the default): a hop like any other, the
+  /// memory's own paths. More makes the paths follow the data's transitions where they can: a
+  /// join is the RNet's guess over every node, and some join places across the maze. Each
+  /// episode then keeps its own paths to the goal's node (one weighted search per episode).
+  Index join_hops = 1;
 
   /// @throws std::invalid_argument naming the bad field.
   void validate() const {
@@ -95,6 +101,8 @@ struct GraphPlannerConfig {
                     cat("GraphPlannerConfig: detour_patience must be >= 0, got ", detour_patience));
     GOFRESH_EXPECTS(max_detours >= 0,
                     cat("GraphPlannerConfig: max_detours must be >= 0, got ", max_detours));
+    GOFRESH_EXPECTS(join_hops >= 1,
+                    cat("GraphPlannerConfig: join_hops must be >= 1, got ", join_hops));
   }
 };
 
@@ -110,6 +118,7 @@ void for_each_field(const GraphPlannerConfig& c, F&& f) {
   f("keep_goal", c.keep_goal);
   f("detour_patience", c.detour_patience);
   f("max_detours", c.max_detours);
+  f("join_hops", c.join_hops);
 }
 
 /// What the planner keeps of one episode: its goal and the waypoint it heads for.
@@ -135,6 +144,7 @@ struct PlannerEpisode {
   /// is dropped: the memory's own paths).
   std::vector<std::pair<Vertex, Vertex>> dropped;
   PathTree<Vertex> detour;
+  bool own_paths = false;  ///< `detour` holds the paths (join_hops, or a dropped edge)
 };
 
 /// The goal the planner hands a policy, and the node it comes from (-1: the goal itself).
@@ -202,8 +212,9 @@ class GraphPlanner {
         config_((config.validate(), config)),
         chooser_(model, graph.node_embeddings().template cast<S>(),
                  config.nearest_candidates.value_or(graph.nearest_candidates())),
-        reverse_(config_.detour_patience > 0 ? CSRGraph(graph.graph.topology()).reversed()
-                                             : CSRGraph()) {}
+        reverse_(config_.detour_patience > 0 || config_.join_hops > 1
+                     ? CSRGraph(graph.graph.topology()).reversed()
+                     : CSRGraph()) {}
 
   template <class G, class Mo>
   requires AnyTemporary<G, Mo> GraphPlanner(G&&, Mo&&, GraphPlannerConfig = {})
@@ -220,6 +231,10 @@ class GraphPlanner {
     ep.goal_emb = emb.col(0).template cast<float>();
     typename NodeChooser<M>::Scratch scratch;
     ep.goal_node = node_of(emb.col(0), Direction::kIn, scratch);
+    if (config_.join_hops > 1) {
+      ep.detour = paths_without_dropped(ep, ep.goal_node);
+      ep.own_paths = true;
+    }
     return ep;
   }
 
@@ -277,15 +292,15 @@ class GraphPlanner {
   // Hops, next hop and reachability toward the episode's goal node: the memory's table, or the
   // episode's own paths once it has dropped an edge.
   [[nodiscard]] bool reaches(const PlannerEpisode& ep, Vertex v) const {
-    return ep.dropped.empty() ? graph_->paths.reachable(v, ep.goal_node) : ep.detour.reachable(v);
+    return !ep.own_paths ? graph_->paths.reachable(v, ep.goal_node) : ep.detour.reachable(v);
   }
   [[nodiscard]] Index hops(const PlannerEpisode& ep, Vertex v) const {
-    return ep.dropped.empty() ? static_cast<Index>(graph_->paths.hops(v, ep.goal_node))
-                              : static_cast<Index>(ep.detour.distance[static_cast<std::size_t>(v)]);
+    return !ep.own_paths ? static_cast<Index>(graph_->paths.hops(v, ep.goal_node))
+                         : static_cast<Index>(ep.detour.distance[static_cast<std::size_t>(v)]);
   }
   [[nodiscard]] Vertex next_hop(const PlannerEpisode& ep, Vertex v) const {
-    return ep.dropped.empty() ? graph_->paths.next_hop(v, ep.goal_node)
-                              : ep.detour.step[static_cast<std::size_t>(v)];
+    return !ep.own_paths ? graph_->paths.next_hop(v, ep.goal_node)
+                         : ep.detour.step[static_cast<std::size_t>(v)];
   }
 
   // The episode's paths to `root` (kToRoot) or from it (kFromRoot) without its dropped edges.
@@ -296,21 +311,55 @@ class GraphPlanner {
       PathDirection direction = PathDirection::kToRoot) const {
     const bool to_root = direction == PathDirection::kToRoot;
     std::vector<Vertex> heads;
-    return detail::breadth_first<Vertex, false>(
-        reverse_.num_vertices(), root, direction, [&](Vertex v) {
-          heads.clear();
-          auto keep = [&](Vertex u) {
-            const auto edge = to_root ? std::pair(u, v) : std::pair(v, u);
-            if (std::find(ep.dropped.begin(), ep.dropped.end(), edge) == ep.dropped.end())
-              heads.push_back(u);
-          };
-          if (to_root) {
-            for (const Vertex u : reverse_.out_edges(v)) keep(u);
-          } else {
-            for (const auto u : graph_->out_edges(v)) keep(static_cast<Vertex>(u));
-          }
-          return heads;
-        });
+    auto heads_of = [&](Vertex v) -> const std::vector<Vertex>& {
+      heads.clear();
+      auto keep = [&](Vertex u) {
+        const auto edge = to_root ? std::pair(u, v) : std::pair(v, u);
+        if (std::find(ep.dropped.begin(), ep.dropped.end(), edge) == ep.dropped.end())
+          heads.push_back(u);
+      };
+      if (to_root) {
+        for (const Vertex u : reverse_.out_edges(v)) keep(u);
+      } else {
+        for (const auto u : graph_->out_edges(v)) keep(static_cast<Vertex>(u));
+      }
+      return heads;
+    };
+    const Vertex n = reverse_.num_vertices();
+    if (config_.join_hops <= 1 || graph_->provenance.offsets.size() <= 1)
+      return detail::breadth_first<Vertex, false>(n, root, direction, heads_of);
+    // Joins weigh join_hops, other edges 1: Dijkstra by scanning (the memory has at most
+    // thousands of nodes, and this runs once per episode and detour).
+    constexpr auto kFar = PathTree<Vertex>::kUnreachable;
+    PathTree<Vertex> t;
+    t.root = root;
+    t.direction = direction;
+    t.distance.assign(static_cast<std::size_t>(n), kFar);
+    t.step.assign(static_cast<std::size_t>(n), Vertex{-1});
+    std::vector<char> done(static_cast<std::size_t>(n), 0);
+    t.distance[static_cast<std::size_t>(root)] = 0;
+    t.step[static_cast<std::size_t>(root)] = root;
+    for (;;) {
+      Vertex v = -1;
+      for (Vertex x = 0; x < n; ++x)
+        if (!done[static_cast<std::size_t>(x)] && t.distance[static_cast<std::size_t>(x)] != kFar &&
+            (v < 0 ||
+             t.distance[static_cast<std::size_t>(x)] < t.distance[static_cast<std::size_t>(v)]))
+          v = x;
+      if (v < 0) break;
+      done[static_cast<std::size_t>(v)] = 1;
+      for (const Vertex u : heads_of(v)) {
+        const bool join = to_root ? graph_->transitions_behind(u, v).empty()
+                                  : graph_->transitions_behind(v, u).empty();
+        const auto du = t.distance[static_cast<std::size_t>(v)] +
+                        (join ? static_cast<std::uint32_t>(config_.join_hops) : 1U);
+        if (du < t.distance[static_cast<std::size_t>(u)]) {
+          t.distance[static_cast<std::size_t>(u)] = du;
+          t.step[static_cast<std::size_t>(u)] = v;
+        }
+      }
+    }
+    return t;
   }
 
   // The state's node: NN_out, among the nodes the episode still gives a state.
@@ -342,6 +391,7 @@ class GraphPlanner {
     if (h > 0) {
       ep.dropped.emplace_back(here, next_hop(ep, here));
       ep.detour = paths_without_dropped(ep, ep.goal_node);
+      ep.own_paths = true;
     }
     ep.stuck = 0;
     ep.best_hops = std::numeric_limits<Index>::max();
@@ -354,7 +404,7 @@ class GraphPlanner {
   // After a detour that cut the goal's node off from the state's: the goal's node by the
   // builder's rule among the nodes `here` still reaches.
   void retarget(PlannerEpisode& ep, Vertex here, typename NodeChooser<M>::Scratch& scratch) const {
-    if (ep.dropped.empty() || reaches(ep, here)) return;
+    if (!ep.own_paths || reaches(ep, here)) return;
     const PathTree<Vertex> from = paths_without_dropped(ep, here, PathDirection::kFromRoot);
     std::vector<char> reachable(from.distance.size());
     for (std::size_t v = 0; v < reachable.size(); ++v)
