@@ -238,7 +238,8 @@ TEST_CASE("GraphPlanner: join_hops makes the paths follow the transitions", "[gr
   // A join worth 10 hops: 11 through it against 8 along the line, which the path now takes.
   const gofresh::GraphPlanner weighed(g, model, {.patience = 0, .join_hops = 10});
   auto ep = weighed.start(point(27, 0));
-  CHECK(ep.own_paths);
+  CHECK(weighed.own_paths(ep));
+  CHECK_FALSE(plain.own_paths(ep_plain));
   CHECK(same(weighed.goal_for(ep, point(3, 0)), point(6, 0)));
   CHECK(ep.detour.distance[1] == 8);
   CHECK(ep.detour.distance[0] == 9);  // along the line too: 10 through the join

@@ -144,7 +144,6 @@ struct PlannerEpisode {
   /// is dropped: the memory's own paths).
   std::vector<std::pair<Vertex, Vertex>> dropped;
   PathTree<Vertex> detour;
-  bool own_paths = false;  ///< `detour` holds the paths (join_hops, or a dropped edge)
 };
 
 /// The goal the planner hands a policy, and the node it comes from (-1: the goal itself).
@@ -231,10 +230,7 @@ class GraphPlanner {
     ep.goal_emb = emb.col(0).template cast<float>();
     typename NodeChooser<M>::Scratch scratch;
     ep.goal_node = node_of(emb.col(0), Direction::kIn, scratch);
-    if (config_.join_hops > 1) {
-      ep.detour = paths_without_dropped(ep, ep.goal_node);
-      ep.own_paths = true;
-    }
+    if (own_paths(ep)) ep.detour = paths_without_dropped(ep, ep.goal_node);
     return ep;
   }
 
@@ -273,6 +269,12 @@ class GraphPlanner {
     return {ep.waypoint, std::move(target)};
   }
 
+  /// Whether the episode follows its own paths (PlannerEpisode::detour) rather than the
+  /// memory's: with join_hops, or once it has dropped an edge.
+  [[nodiscard]] bool own_paths(const PlannerEpisode& ep) const noexcept {
+    return config_.join_hops > 1 || !ep.dropped.empty();
+  }
+
   /// The node the builder's rule gives an embedding in `direction` (NN_out or NN_in).
   template <class Derived>
   [[nodiscard]] Vertex node_of(const Eigen::MatrixBase<Derived>& e, Direction direction,
@@ -292,15 +294,15 @@ class GraphPlanner {
   // Hops, next hop and reachability toward the episode's goal node: the memory's table, or the
   // episode's own paths once it has dropped an edge.
   [[nodiscard]] bool reaches(const PlannerEpisode& ep, Vertex v) const {
-    return !ep.own_paths ? graph_->paths.reachable(v, ep.goal_node) : ep.detour.reachable(v);
+    return !own_paths(ep) ? graph_->paths.reachable(v, ep.goal_node) : ep.detour.reachable(v);
   }
   [[nodiscard]] Index hops(const PlannerEpisode& ep, Vertex v) const {
-    return !ep.own_paths ? static_cast<Index>(graph_->paths.hops(v, ep.goal_node))
-                         : static_cast<Index>(ep.detour.distance[static_cast<std::size_t>(v)]);
+    return !own_paths(ep) ? static_cast<Index>(graph_->paths.hops(v, ep.goal_node))
+                          : static_cast<Index>(ep.detour.distance[static_cast<std::size_t>(v)]);
   }
   [[nodiscard]] Vertex next_hop(const PlannerEpisode& ep, Vertex v) const {
-    return !ep.own_paths ? graph_->paths.next_hop(v, ep.goal_node)
-                         : ep.detour.step[static_cast<std::size_t>(v)];
+    return !own_paths(ep) ? graph_->paths.next_hop(v, ep.goal_node)
+                          : ep.detour.step[static_cast<std::size_t>(v)];
   }
 
   // The episode's paths to `root` (kToRoot) or from it (kFromRoot) without its dropped edges.
@@ -329,7 +331,8 @@ class GraphPlanner {
     if (config_.join_hops <= 1 || graph_->provenance.offsets.size() <= 1)
       return detail::breadth_first<Vertex, false>(n, root, direction, heads_of);
     // Joins weigh join_hops, other edges 1: Dijkstra by scanning (the memory has at most
-    // thousands of nodes, and this runs once per episode and detour).
+    // thousands of nodes, and this runs once per episode and detour). detail::dijkstra's
+    // priority queue trips GCC 12's -Wnull-dereference (a false positive) when inlined here.
     constexpr auto kFar = PathTree<Vertex>::kUnreachable;
     PathTree<Vertex> t;
     t.root = root;
@@ -391,7 +394,6 @@ class GraphPlanner {
     if (h > 0) {
       ep.dropped.emplace_back(here, next_hop(ep, here));
       ep.detour = paths_without_dropped(ep, ep.goal_node);
-      ep.own_paths = true;
     }
     ep.stuck = 0;
     ep.best_hops = std::numeric_limits<Index>::max();
@@ -404,7 +406,7 @@ class GraphPlanner {
   // After a detour that cut the goal's node off from the state's: the goal's node by the
   // builder's rule among the nodes `here` still reaches.
   void retarget(PlannerEpisode& ep, Vertex here, typename NodeChooser<M>::Scratch& scratch) const {
-    if (!ep.own_paths || reaches(ep, here)) return;
+    if (!own_paths(ep) || reaches(ep, here)) return;
     const PathTree<Vertex> from = paths_without_dropped(ep, here, PathDirection::kFromRoot);
     std::vector<char> reachable(from.distance.size());
     for (std::size_t v = 0; v < reachable.size(); ++v)
