@@ -54,7 +54,7 @@ inline StageKeys stage_keys(const RunConfig& c, const std::string& environment,
     if (!c.data.layout.empty()) k.data["layout"] = c.data.layout;
   }
   k.rnet = {{"data", k.data}, {"seed", c.seed}, {"rnet", to_json(c.rnet)}};
-  // How the memory holds its paths, and the candidates of its joins, enter the key only where
+  // How the memory holds its paths, and the rule of its joins, enter the key only where
   // they are not the default, so that the keys of earlier runs are what they were before these
   // settings existed.
   json graph = to_json(c.graph);
@@ -62,6 +62,7 @@ inline StageKeys stage_keys(const RunConfig& c, const std::string& environment,
   if (c.graph.paths == defaults.paths) graph.erase("paths");
   if (c.graph.cached_targets == defaults.cached_targets) graph.erase("cached_targets");
   if (c.graph.connect_candidates == defaults.connect_candidates) graph.erase("connect_candidates");
+  if (c.graph.connect_reversed == defaults.connect_reversed) graph.erase("connect_reversed");
   k.graph = {{"rnet", k.rnet}, {"graph", graph}};
   // The policy section without the relabelers of the other method families.
   json policy = to_json(c.policy);

@@ -40,7 +40,7 @@ struct Three {
 
 TEST_CASE("field_count: counts an aggregate's fields", "[core][fields]") {
   CHECK(gofresh::field_count<Three>() == 3);
-  CHECK(gofresh::field_count<gofresh::GraphBuilderConfig>() == 12);
+  CHECK(gofresh::field_count<gofresh::GraphBuilderConfig>() == 13);
 }
 
 TEST_CASE("for_each_field: every config names all of its fields", "[core][fields]") {

@@ -268,6 +268,52 @@ TEST_CASE("connect_components: candidates keep the joins among near embeddings",
                     Catch::Matchers::Contains("connect_candidates"));
 }
 
+TEST_CASE("connect_components: reversed joins undo a transition, never a join",
+          "[graph][builder]") {
+  const AliasModel model;
+  // One-way transitions from B (node 2, x = 3) into A (node 1, x = 1) and from F (node 7,
+  // x = 53) into B (node 4, x = 5): F -> B -> A, and A is the smallest component.
+  auto islands = [](bool f_to_b) {
+    ThreeIslands t;
+    for (const auto& [u, v] : {std::pair{2, 1}, {7, 4}})
+      if (u != 7 || f_to_b) {
+        t.edges.adjacency.add_edge(u, v);
+        t.edges.reverse.add_edge(v, u);
+      }
+    return t;
+  };
+  // The reference's rule: A's best join out over every node is to F (node 5, x = 51), 50 units
+  // away, and closes the cycle F -> B -> A -> F.
+  ThreeIslands reference = islands(true);
+  const auto one = gofresh::connect_components(model, reference.nodes, reference.edges, true, 0);
+  CHECK(one.edges_added == 1);
+  CHECK(one.edges_reversed == 0);
+  CHECK(reference.edges.adjacency.has_edge(1, 5));
+  // Reversed: A goes back along its transition to B (1 -> 2), and F, which the transition
+  // 7 -> 4 leaves, is entered back along it (4 -> 7); nothing crosses the 50 units.
+  ThreeIslands back = islands(true);
+  const auto two = gofresh::connect_components(model, back.nodes, back.edges, true, 0, true);
+  CHECK(two.components_before == 3);
+  CHECK(two.edges_added == 2);
+  CHECK(two.edges_reversed == 2);
+  CHECK(back.edges.adjacency.has_edge(1, 2));
+  CHECK(back.edges.adjacency.has_edge(4, 7));
+  CHECK(back.longest_from_a() < 5.f);
+  CHECK(gofresh::strongly_connected_components(back.edges.adjacency).count == 1);
+  // F without a transition is joined by the reference's rule: 1 -> 5 into it, then 5 -> 4 out of
+  // it, and not 5 -> 1, which would reverse the join that entered it.
+  ThreeIslands lone = islands(false);
+  const auto three = gofresh::connect_components(model, lone.nodes, lone.edges, true, 0, true);
+  CHECK(three.edges_added == 3);
+  CHECK(three.edges_reversed == 1);
+  CHECK(lone.edges.adjacency.has_edge(1, 2));
+  CHECK(lone.edges.adjacency.has_edge(1, 5));
+  CHECK(lone.edges.adjacency.has_edge(5, 4));
+  CHECK_FALSE(lone.edges.adjacency.has_edge(5, 1));
+  CHECK(gofresh::strongly_connected_components(lone.edges.adjacency).count == 1);
+  CHECK_FALSE(gofresh::GraphBuilderConfig{}.connect_reversed);
+}
+
 TEST_CASE("build_graph: deterministic across thread counts, subsampling included",
           "[graph][builder]") {
   const DriftModel model;

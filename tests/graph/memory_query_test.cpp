@@ -154,7 +154,7 @@ TEST_CASE("MemoryQuery and GraphPlanner follow the rule the memory was built wit
   CHECK(waypoints > 0);
 }
 
-TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 4 still load",
+TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 5 still load",
           "[graph][query][io]") {
   const gofresh::test::TempDir dir;
   const OffsetModel model;
@@ -165,6 +165,7 @@ TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 4 still 
                                        .threshold = 0.25,
                                        .nearest_candidates = 3,
                                        .connect_candidates = 5,
+                                       .connect_reversed = true,
                                        .seed = 9});
   gofresh::save_graph(dir / "g.bin", g);
   const auto back = gofresh::load_graph(dir / "g.bin");
@@ -175,6 +176,7 @@ TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 4 still 
   CHECK(back.built_with->nearest_candidates == 3);
   CHECK(back.built_with->trajectory_consistent);
   CHECK(back.built_with->connect_candidates == 5);
+  CHECK(back.built_with->connect_reversed);
   CHECK(back.built_with->seed == 9);
   CHECK(back.nearest_candidates() == 3);
 
@@ -197,9 +199,17 @@ TEST_CASE("The memory's file keeps the builder's settings; formats 2 to 4 still 
     gofresh::write_archive(dir / name, gofresh::kReachabilityGraphKind, version, old);
     return gofresh::load_graph(dir / name);
   };
-  // Format 4: without connect_candidates (8 bytes before the seed and the path storage); its
-  // components were joined by the reference's rule.
-  std::string v4 = payload_of(g);
+  // Format 5: without connect_reversed (1 byte before the seed and the path storage).
+  std::string v5 = payload_of(g);
+  v5.erase(v5.size() - 9 - 8 - 1, 1);
+  const auto from_v5 = write_as(v5, 5, "v5.bin");
+  REQUIRE(from_v5.built_with);
+  CHECK(from_v5.built_with->connect_candidates == 5);
+  CHECK_FALSE(from_v5.built_with->connect_reversed);
+  CHECK(from_v5.built_with->seed == 9);
+  // Format 4: without connect_candidates either (8 more bytes); its components were joined by
+  // the reference's rule.
+  std::string v4 = v5;
   v4.erase(v4.size() - 9 - 8 - 8, 8);
   const auto from_v4 = write_as(v4, 4, "v4.bin");
   REQUIRE(from_v4.built_with);

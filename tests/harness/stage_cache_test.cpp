@@ -110,7 +110,8 @@ TEST_CASE("stage_keys: a setting changes its own stage's key and those below, ne
 TEST_CASE("stage_keys: settings added later enter the keys only away from their defaults",
           "[harness][cache]") {
   // Runs made before data.layout, data.collection, graph.paths, graph.cached_targets and
-  // graph.connect_candidates existed keep their keys, and so their RNet, graph and policy files.
+  // graph.connect_candidates and graph.connect_reversed existed keep their keys, and so their RNet,
+  // graph and policy files.
   RunConfig c;
   const StageKeys k = keys_of(c);
   CHECK_FALSE(k.data["generated"].contains("layout"));
@@ -118,10 +119,13 @@ TEST_CASE("stage_keys: settings added later enter the keys only away from their 
   CHECK_FALSE(k.graph["graph"].contains("paths"));
   CHECK_FALSE(k.graph["graph"].contains("cached_targets"));
   CHECK_FALSE(k.graph["graph"].contains("connect_candidates"));
+  CHECK_FALSE(k.graph["graph"].contains("connect_reversed"));
   c.graph.paths = gofresh::PathStorage::kOnDemand;
   CHECK(keys_of(c).graph["graph"]["paths"] == "on_demand");
   c.graph.connect_candidates = 2;
   CHECK(keys_of(c).graph["graph"]["connect_candidates"] == 2);
+  c.graph.connect_reversed = true;
+  CHECK(keys_of(c).graph["graph"]["connect_reversed"] == true);
 }
 
 TEST_CASE("stage_keys: the method is part of the policy's key", "[harness][cache]") {

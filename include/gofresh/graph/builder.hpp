@@ -98,13 +98,16 @@ requires std::constructible_from<Storage, const AdjacencyList&>
           seconds_text(stats.seconds_edges)));
 
   t0 = Clock::now();
-  const Connection joined =
-      connect_components(model, sel.embeddings, edges, config.directed, config.connect_candidates);
+  const Connection joined = connect_components(model, sel.embeddings, edges, config.directed,
+                                               config.connect_candidates, config.connect_reversed);
   stats.components_before_connection = joined.components_before;
   stats.connecting_edges = joined.edges_added;
   stats.seconds_connect = seconds_since(t0);
   say(cat(joined.components_before, " strongly connected components joined with ",
-          joined.edges_added, " edges in ", seconds_text(stats.seconds_connect)));
+          joined.edges_added, " edges",
+          config.connect_reversed ? cat(" (", joined.edges_reversed, " reversing a transition)")
+                                  : std::string(),
+          " in ", seconds_text(stats.seconds_connect)));
 
   // Freeze: payloads, the storage, provenance in the storage's edge order.
   std::vector<MemoryNode> payload(static_cast<std::size_t>(n));

@@ -50,6 +50,12 @@ struct GraphBuilderConfig {
   /// but not those between places the embedding itself confuses (examples/README.md, "The graph
   /// memory").
   Index connect_candidates = 0;
+  /// true: a component that transitions enter or leave is joined by reversing one of them (the
+  /// best logit among those), and only the others by the rule above (connect_components). For
+  /// dynamics that can be undone, such as a point mass in a maze, where the two ends of a
+  /// transition are near each other whatever the comparator makes of them; false (the default)
+  /// is the paper's and the reference's rule.
+  bool connect_reversed = false;
   std::uint64_t seed = 0;  ///< subsampling and replacement draws
   /// How the memory holds its shortest paths: the all-pairs table (the paper's, for at most
   /// 65,534 nodes) or columns computed on demand, for memories too large for a table.
@@ -97,6 +103,7 @@ void for_each_field(const GraphBuilderConfig& c, F&& f) {
   f("nearest_candidates", c.nearest_candidates);
   f("trajectory_consistent", c.trajectory_consistent);
   f("connect_candidates", c.connect_candidates);
+  f("connect_reversed", c.connect_reversed);
   f("seed", c.seed);
   f("paths", c.paths);
   f("cached_targets", c.cached_targets);

@@ -111,6 +111,7 @@ struct EdgeSet {
 struct Connection {
   Index components_before = 0;
   Index edges_added = 0;
+  Index edges_reversed = 0;  ///< of those, the ones that reverse a transition (`reversed`)
 };
 
 /// Makes the graph strongly connected as the reference does: while there is more than one
@@ -124,9 +125,17 @@ struct Connection {
 /// included), the guard of nearest_nodes: over every node, the best logit is often a far-apart
 /// pair the comparator confuses with a near one, and the edge becomes a shortcut through walls
 /// (GraphBuilderConfig::connect_candidates). 0 is the reference's rule.
+///
+/// With `reversed`, a component that some transition enters or leaves is joined by reversing
+/// one of those transitions (the best logit among them: an edge back to a node a transition
+/// came from, or from a node a transition went to), and only a component no transition enters
+/// or leaves by the rule above. Where the dynamics can be undone (a point mass, a maze) the two
+/// ends of a transition are near each other, wherever the comparator scores well
+/// (GraphBuilderConfig::connect_reversed).
 template <ReachabilityModel M>
 Connection connect_components(const M& model, const Matrix<typename M::scalar_type>& nodes,
-                              EdgeSet& edges, bool directed = true, Index candidates = 0) {
+                              EdgeSet& edges, bool directed = true, Index candidates = 0,
+                              bool reversed = false) {
   using S = typename M::scalar_type;
   GOFRESH_EXPECTS(candidates >= 0,
                   cat("connect_components: candidates must be >= 0, got ", candidates));
@@ -153,6 +162,9 @@ Connection connect_components(const M& model, const Matrix<typename M::scalar_ty
     for (Vertex m = 0; m < n; ++m)
       if (!(masked(m) <= radius)) scores(m) = -kInf;
   };
+  // The transitions alone, before any join: a join is never reversed.
+  const AdjacencyList moves = reversed ? edges.adjacency : AdjacencyList{};
+  const AdjacencyList moves_back = reversed ? edges.reverse : AdjacencyList{};
   auto link = [&](Vertex u, Vertex v) {
     edges.adjacency.add_edge(u, v);
     edges.reverse.add_edge(v, u);
@@ -175,16 +187,25 @@ Connection connect_components(const M& model, const Matrix<typename M::scalar_ty
     struct Candidate {
       S logit = -std::numeric_limits<S>::infinity();
       Vertex from = -1, to = -1;
-    } best_out, best_in;
+    } best_out, best_in, back_out, back_in;
     for (const Vertex c : members) {
       // Squared distances up to c's own norm, which does not change their order.
       if (restrict) dist = node_sq - S(2) * (nodes.transpose() * nodes.col(c));
       query.logits(nodes.col(c), Direction::kOut, scores);
+      // Reversed transitions first: scores(m) is R(c -> m) for m a transition came into c from.
+      if (reversed)
+        for (const Vertex m : moves_back.out_edges(c))
+          if (!reach_out[static_cast<std::size_t>(m)] && scores(m) > back_out.logit)
+            back_out = {scores(m), c, m};
       eligible(reach_out);
       for (Vertex m = 0; m < n; ++m)
         if (scores(m) > best_out.logit) best_out = {scores(m), c, m};
       if (!directed) continue;
       query.logits(nodes.col(c), Direction::kIn, scores);
+      if (reversed)
+        for (const Vertex m : moves.out_edges(c))
+          if (!reach_in[static_cast<std::size_t>(m)] && scores(m) > back_in.logit)
+            back_in = {scores(m), m, c};
       eligible(reach_in);
       for (Vertex m = 0; m < n; ++m)
         if (scores(m) > best_in.logit) best_in = {scores(m), m, c};
@@ -194,10 +215,13 @@ Connection connect_components(const M& model, const Matrix<typename M::scalar_ty
       link(best_out.to, best_out.from);
       continue;
     }
-    const Candidate& pick =
-        best_in.from >= 0 && best_in.logit >= best_out.logit ? best_in : best_out;
+    const bool back = back_out.from >= 0 || back_in.from >= 0;
+    const Candidate& in = back ? back_in : best_in;
+    const Candidate& out = back ? back_out : best_out;
+    const Candidate& pick = in.from >= 0 && in.logit >= out.logit ? in : out;
     GOFRESH_ASSERT(pick.from >= 0);
     link(pick.from, pick.to);
+    if (back) ++result.edges_reversed;
   }
   return result;
 }

@@ -27,13 +27,13 @@ inline constexpr std::string_view kReachabilityGraphKind = "gofresh.graph";
 /// Format version of a saved ReachabilityGraph (2: with GraphBuildStats::states_reassigned;
 /// 3: with the builder's settings, `built_with`; 4: with the path storage, whose on-demand
 /// paths are saved without a table and computed again on load; 5: with
-/// GraphBuilderConfig::connect_candidates, which older files were built without, as 0). Older
-/// versions still load.
-inline constexpr std::uint32_t kReachabilityGraphVersion = 5;
+/// GraphBuilderConfig::connect_candidates, which older files were built without, as 0; 6: with
+/// GraphBuilderConfig::connect_reversed, false before). Older versions still load.
+inline constexpr std::uint32_t kReachabilityGraphVersion = 6;
 
 // save_graph and load_graph list GraphBuilderConfig's fields one by one (the format is fixed per
 // version): a new field must be added to both, and to a new format version.
-static_assert(field_count<GraphBuilderConfig>() == 12,
+static_assert(field_count<GraphBuilderConfig>() == 13,
               "GraphBuilderConfig changed: save its new field in save_graph and load_graph");
 
 /// Saves the whole graph (nodes, edges, provenance, nearest nodes, distances, stats) as one
@@ -94,6 +94,7 @@ void save_graph(const std::filesystem::path& path, const BasicReachabilityGraph<
     out.write<std::int64_t>(c.nearest_candidates);
     out.write<std::uint8_t>(c.trajectory_consistent ? 1 : 0);
     out.write<std::int64_t>(c.connect_candidates);
+    out.write<std::uint8_t>(c.connect_reversed ? 1 : 0);
     out.write<std::uint64_t>(c.seed);
     out.write<std::uint8_t>(static_cast<std::uint8_t>(c.paths));
     out.write<std::int64_t>(c.cached_targets);
@@ -249,6 +250,8 @@ requires std::constructible_from<Storage, const CSRGraph&>
     // Before version 5 every component was joined by the reference's rule.
     c.connect_candidates =
         archive.version >= 5 ? in.read<std::int64_t>("built_with.connect_candidates") : 0;
+    c.connect_reversed =
+        archive.version >= 6 && in.read<std::uint8_t>("built_with.connect_reversed") != 0;
     c.seed = in.read<std::uint64_t>("built_with.seed");
     if (archive.version >= 4) {
       c.paths = read_enum("built_with.paths", PathStorage::kOnDemand);
